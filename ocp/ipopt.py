@@ -100,6 +100,8 @@ def reporting(progress: TextIO | None = None, log_dir: str | os.PathLike | None 
     finally:
         for shared in _REPORTING.shared_logs:
             shared.unlink(missing_ok=True)
+        for entry in [entry for entry, solver in _SHARED.items() if solver.reporting is _REPORTING]:
+            del _SHARED[entry]
         _REPORTING = previous
 
 
@@ -220,32 +222,63 @@ def log_path_for(options: SolverOptions, label: str) -> Path:
 
 @dataclass
 class _CachedSolver:
-    """An nlpsol built once per transcription and option set, with the IPOPT log file it appends to."""
+    """An nlpsol built once per NLP and option set, with the IPOPT log file it appends to, the reporting context it
+    logs for, and a lock held while it solves (MUMPS is not thread-safe)."""
 
     solver: ca.Function
     shared_log: Path
     progress: _Progress | None
+    reporting: Reporting
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+SHARED_SOLVERS = 4
+"""Most nlpsols kept for reuse by other transcriptions of the same NLP (each holds its derivative functions)."""
+_SHARED: dict[tuple, _CachedSolver] = {}
+
+
+def _shared_solver(transcription: Transcription, key: tuple) -> _CachedSolver | None:
+    """A free solver built for another transcription of the same NLP (equal `digest()`), or None; the digest is
+    only computed when a solver of the same size and options exists."""
+    size = (transcription.problem.name, transcription.w.numel(), transcription.g.numel(), key)
+    if not any(entry[:4] == size for entry in _SHARED):
+        return None
+    cached = _SHARED.get((*size, transcription.digest()))
+    if cached is None or cached.lock.locked():
+        return None
+    cached.progress.lbg, cached.progress.ubg = transcription.lbg, transcription.ubg
+    return cached
 
 
 def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool, line: ProgressLine) -> _CachedSolver:
-    """Reuse the transcription's solver for these options, or build it (the costly SX derivative generation)."""
+    """Reuse the transcription's solver for these options, or one built for an identical NLP (a design sweep's
+    points differ only in their bounds), or build it (the costly SX derivative generation)."""
     ipopt = options.ipopt_options(Path("shared"), warm)
     key = (repr(sorted(ipopt.items())), options.progress_every, str(log_folder(options)[0]), warm)
-    if key not in transcription.solvers:
-        label = transcription.problem.name
-        line.show(f"building the NLP: {transcription.w.numel()} variables, {transcription.g.numel()} constraints",
-                  force=True)
-        shared = log_path_for(options, f".{label}-shared")
-        if options.log_dir is None and _REPORTING.log_dir is not None:
-            _REPORTING.shared_logs.append(shared)
-        nlp_options: dict[str, Any] = {"ipopt": {**ipopt, "output_file": str(shared)}, "print_time": False,
-                                       "error_on_fail": False}
-        progress = _Progress(label, options.progress_every, transcription.w.numel(), transcription.g.numel(),
-                             transcription.lbg, transcription.ubg)
-        nlp_options["iteration_callback"] = progress
-        nlp = {"x": transcription.w, "f": transcription.objective, "g": transcription.g}
-        transcription.solvers[key] = _CachedSolver(ca.nlpsol(f"{label}_nlp", "ipopt", nlp, nlp_options), shared, progress)
-    return transcription.solvers[key]
+    if key in transcription.solvers:
+        return transcription.solvers[key]
+    shared_solver = _shared_solver(transcription, key)
+    if shared_solver is not None:
+        transcription.solvers[key] = shared_solver
+        return shared_solver
+    label = transcription.problem.name
+    line.show(f"building the NLP: {transcription.w.numel()} variables, {transcription.g.numel()} constraints",
+              force=True)
+    shared = log_path_for(options, f".{label}-shared")
+    if options.log_dir is None and _REPORTING.log_dir is not None:
+        _REPORTING.shared_logs.append(shared)
+    nlp_options: dict[str, Any] = {"ipopt": {**ipopt, "output_file": str(shared)}, "print_time": False,
+                                   "error_on_fail": False}
+    progress = _Progress(label, options.progress_every, transcription.w.numel(), transcription.g.numel(),
+                         transcription.lbg, transcription.ubg)
+    nlp_options["iteration_callback"] = progress
+    nlp = {"x": transcription.w, "f": transcription.objective, "g": transcription.g}
+    cached = _CachedSolver(ca.nlpsol(f"{label}_nlp", "ipopt", nlp, nlp_options), shared, progress, _REPORTING)
+    transcription.solvers[key] = cached
+    _SHARED[(label, transcription.w.numel(), transcription.g.numel(), key, transcription.digest())] = cached
+    while len(_SHARED) > SHARED_SOLVERS:
+        del _SHARED[next(iter(_SHARED))]
+    return cached
 
 
 def _copy_log(shared: Path, start: int, target: Path) -> None:
@@ -337,8 +370,9 @@ def run(transcription: Transcription, options: SolverOptions, w0: np.ndarray,
                                          "ubg": transcription.ubg}
             if duals is not None:
                 arguments["lam_x0"], arguments["lam_g0"] = duals
-            result = cached.solver(**arguments)
-            stats = cached.solver.stats()
+            with cached.lock:
+                result = cached.solver(**arguments)
+                stats = cached.solver.stats()
     except Exception as error:  # noqa: BLE001 - the contract is that no solver exception reaches the user
         if cached is not None:
             _copy_log(cached.shared_log, offset, log_path)

@@ -7,6 +7,7 @@ enters it (scales come from bounds or an explicit `scale=`), so a new guess chan
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -118,6 +119,7 @@ class Transcription:
     g_scale: np.ndarray
     constraint_function: ca.Function
     solvers: dict = field(default_factory=dict)
+    _digest: str | None = None
 
     @property
     def scale(self) -> np.ndarray:
@@ -131,6 +133,14 @@ class Transcription:
     def signature(self) -> tuple:
         """Identifies the NLP structure, so a warm start is only taken from an identical one."""
         return (self.scheme.name, self.layout.signature(), tuple(g.name for g in self.groups), self.g.numel())
+
+    def digest(self) -> str:
+        """SHA-256 of the serialised objective and scaled constraints in the scaled decision vector: equal digests
+        mean the same NLP (one nlpsol serves both), whatever the bounds and guesses."""
+        if self._digest is None:
+            nlp = ca.Function("nlp", [self.w], [self.objective, self.g])
+            self._digest = hashlib.sha256(nlp.serialize().encode()).hexdigest()
+        return self._digest
 
     def pack(self, values: dict[tuple[str, str], np.ndarray], base: np.ndarray | None = None) -> np.ndarray:
         """A scaled decision vector from physical values per block key; the other blocks take `base` (physical,

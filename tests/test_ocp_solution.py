@@ -114,6 +114,7 @@ def test_a_new_guess_reuses_the_transcription_and_the_solver(monkeypatch: pytest
 
     constructions, transcriptions = [], []
     nlpsol, transcribe = ipopt.ca.nlpsol, problem_module.transcribe
+    monkeypatch.setattr(ipopt, "_SHARED", {})
     monkeypatch.setattr(ipopt.ca, "nlpsol", lambda *a, **k: constructions.append(a[0]) or nlpsol(*a, **k))
     monkeypatch.setattr(problem_module, "transcribe", lambda *a, **k: transcriptions.append(1) or transcribe(*a, **k))
     problem = quiet(toys.double_integrator(intervals=10))
@@ -125,6 +126,27 @@ def test_a_new_guess_reuses_the_transcription_and_the_solver(monkeypatch: pytest
     assert len(constructions) == 1 and len(transcriptions) == 1
     problem.phases["move"].set_mesh(intervals=12)   # a structural change does rebuild both
     assert problem.solve().success and len(constructions) == 2 and len(transcriptions) == 2
+
+
+def test_problems_that_differ_only_in_bounds_share_one_solver(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The rest-to-rest distance of the double integrator is a bound, so moves of 1, 2 and 3 m are one NLP: one
+    nlpsol serves all three, and each reaches its own optimum 12 d^2 (bounds are passed per solve). A different
+    duration changes the defects' expressions, so it gets its own solver; so does a different option set."""
+    from gaitjump.ocp import ipopt
+
+    constructions = []
+    nlpsol = ipopt.ca.nlpsol
+    monkeypatch.setattr(ipopt, "_SHARED", {})
+    monkeypatch.setattr(ipopt.ca, "nlpsol", lambda *a, **k: constructions.append(a[0]) or nlpsol(*a, **k))
+    for distance in (1.0, 2.0, 3.0):
+        solution = quiet(toys.double_integrator(intervals=10, distance=distance)).solve()
+        assert solution.success and solution.objective == pytest.approx(12.0 * distance ** 2, rel=1e-8)
+    assert len(constructions) == 1
+    slower = quiet(toys.double_integrator(intervals=10, duration=2.0)).solve()
+    assert slower.success and slower.objective == pytest.approx(12.0 / 8.0, rel=1e-8) and len(constructions) == 2
+    tighter = quiet(toys.double_integrator(intervals=10))
+    tighter.solver(tol=1e-9)
+    assert tighter.solve().success and len(constructions) == 3
 
 
 def test_warm_start_reuses_primal_and_dual_values() -> None:
