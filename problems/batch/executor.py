@@ -7,9 +7,10 @@ kinds provide: `SerialExecutor` runs each task in the calling process when it is
 imported only then: the `dask` extra, `pip install ".[dask]"`). `run_tasks` submits a list of tasks and yields each one's
 result or exception as it completes, so one failed task is recorded and the others go on.
 
-CasADi solvers are never shared: every task builds its own, and `one_at_a_time` keeps a worker process to one
-task at a time even when a Dask worker runs several threads (MUMPS is not thread-safe and CasADi holds the GIL
-while it solves, so threads would gain nothing). Every worker, the serial executor's process included, gets one
+CasADi solvers never cross processes: every worker builds its own (a later task of the same NLP in the same
+worker reuses it, `ocp.ipopt`), and `one_at_a_time` keeps a worker process to one task at a time even when a Dask
+worker runs several threads (MUMPS is not thread-safe and CasADi holds the GIL while it solves, so threads would
+gain nothing). Every worker, the serial executor's process included, gets one
 BLAS thread (`SINGLE_THREAD_ENV`) unless the environment says otherwise: with as many workers as cores a threaded
 BLAS only competes with the other workers, and the thread count changes the rounding inside MUMPS, which on the
 jump changes IPOPT's path (a 70 kg, 1.70 m jump at --nodes 6: 165 iterations and 1.623 m with the default

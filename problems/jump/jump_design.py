@@ -4,12 +4,13 @@ A sweep is a grid of device joints (a joint, a comma-joined set, or `all`), kind
 nominal jump (zero capacity: every joint's first row) is solved once from the standing guess; every other grid point
 is solved from its nearest solved neighbour: the same joint and kind at the next lower peak torque, the first from
 the nominal jump (`jump_device.solve_from`). Each joint and kind is one chain of such solves, and the chains run in
-parallel processes (`process_map.map_in_processes`, one solver per process). A failed point is kept in the table
-with its status and no numbers, and the next point of its chain starts from the last one solved.
+parallel on the project's executor (`batch.executor`: worker processes, one BLAS thread and one solver at a time
+each; a chain's points are one NLP with other bounds, so they share one solver). A failed point is kept in the
+table with its status and no numbers, and the next point of its chain starts from the last one solved.
 
-The default grid (hip, knee, ankle, all x 0:100:25 N m per leg, active devices) runs on the 4-interval mesh
-(DESIGN_INTERVALS): docs/exoskeleton.md gives its wall time on a shared 2-core machine and how its distances and
-gains compare with the 16-interval jump's.
+The default grid (hip, knee, ankle, all x 0:100:25 N m per leg, active devices) runs on the 8-interval mesh
+(DESIGN_INTERVALS): docs/exoskeleton.md gives its wall time here and how its distances and gains compare with the
+16-interval jump's.
 """
 from __future__ import annotations
 
@@ -26,15 +27,17 @@ from gaitjump import ocp
 from gaitjump.models.exoskeleton import DEVICE_JOINTS, DEVICE_KINDS, JointDevice
 from gaitjump.problems.jump.jump_device import design_parameters, jump_with_device, solve_from
 from gaitjump.problems.jump.jump_report import jump_summary, jump_trajectories
-from gaitjump.problems.batch.process_map import available_workers, map_in_processes
+from gaitjump.problems.batch.executor import executor_for, one_at_a_time, run_tasks, stop_now
+from gaitjump.problems.batch.process_map import available_workers
 from gaitjump.problems.jump.standing_long_jump import JumpOptions, standing_long_jump
 from gaitjump.files import write_atomic
 from gaitjump.problems.shared.study_outputs import write_json
 
-DESIGN_INTERVALS = 4
-"""Mesh intervals of the sweep's heel-off and flight phases (the flat-foot phase gets 3), chosen for the sweep's time
-budget; docs/exoskeleton.md shows that the default grid still misses 2 minutes on 2 shared cores and that this mesh
-does not resolve most device jumps (the `resolved` column)."""
+DESIGN_INTERVALS = 8
+"""Mesh intervals of the sweep's heel-off and flight phases (the flat-foot phase gets 3): the coarsest mesh on which
+every point of the default grid converged from its neighbour and all but the two largest 'all' devices were
+resolved (BALLISTIC_TOLERANCE); on 6 intervals two ankle points failed and three 'all' points were not resolved, on
+4 the whole ankle chain failed (docs/exoskeleton.md)."""
 
 DEFAULT_JOINTS: tuple[str, ...] = ("hip", "knee", "ankle", "all")
 DEFAULT_PEAK_TORQUES: tuple[float, ...] = (0.0, 25.0, 50.0, 75.0, 100.0)
@@ -208,7 +211,9 @@ class ChainTask:
 
 def solve_chain(task: ChainTask) -> list[PointResult]:
     """Solve a chain's points in order of rising peak torque, each from the last one solved (first the nominal); a
-    point that fails from its neighbour is tried once more from the nominal jump, the next nearest."""
+    point that fails from its neighbour is tried once more from the nominal jump, the next nearest. The points of a
+    chain are one NLP with other bounds, so they share one solver (`ocp.ipopt`); their neighbour's multipliers are
+    not taken (docs/exoskeleton.md: on the 8-interval mesh that failed at the ankle and was no faster elsewhere)."""
     start, start_name = task.nominal, "nominal"
     results = []
     for peak in task.peak_torques:
@@ -226,6 +231,29 @@ def solve_chain(task: ChainTask) -> list[PointResult]:
     return results
 
 
+def solve_nominal(spec: SweepSpec) -> tuple[ocp.Solution, PointResult]:
+    """The sweep's nominal jump from the standing guess, and its row."""
+    begun, cpu = time.perf_counter(), time.process_time()
+    jump = standing_long_jump(spec.jump_options())
+    solution = jump.solve("standing")
+    row = _point("none", "none", 0.0, solution, (time.perf_counter() - begun, time.process_time() - cpu),
+                 "standing guess", None, _figures(jump, solution))
+    return solution, replace(row, gain_m=0.0) if row.success else row
+
+
+def _chain_error(task: ChainTask, error: BaseException) -> list[PointResult]:
+    status = f"error: {type(error).__name__}: {' '.join(str(error).split())[:200]}"
+    return [PointResult(task.joint, task.kind, peak, status, False, 0, 0.0, "none") for peak in task.peak_torques]
+
+
+def _solve_chains(executor: Any, tasks: list[ChainTask]) -> list[list[PointResult]]:
+    """Every chain on the executor; a chain whose worker raised or died gets its points as failed rows."""
+    rows: list[list[PointResult]] = [[] for _ in tasks]
+    for done in run_tasks(executor, solve_chain, tasks):
+        rows[done.index] = done.result if done.error is None else _chain_error(tasks[done.index], done.error)
+    return rows
+
+
 @dataclass(frozen=True)
 class SweepResult:
     """The nominal jump, every grid point in spec order, and the wall times [s] of the nominal and of the whole."""
@@ -238,25 +266,26 @@ class SweepResult:
 
 
 def run_sweep(spec: SweepSpec) -> SweepResult:
-    """The nominal jump, then every chain in parallel (heaviest, 'all', first); zero-capacity points are the nominal."""
-    begun, cpu = time.perf_counter(), time.process_time()
-    nominal_jump = standing_long_jump(spec.jump_options())
-    nominal = nominal_jump.solve("standing")
-    figures = _figures(nominal_jump, nominal)
-    nominal_time = time.perf_counter() - begun
-    nominal_row = _point("none", "none", 0.0, nominal, (nominal_time, time.process_time() - cpu), "standing guess",
-                         None, figures)
-    if nominal_row.success:
-        nominal_row = replace(nominal_row, gain_m=0.0)
+    """The nominal jump, then every chain in parallel (heaviest, 'all', first); zero-capacity points are the nominal.
+    Everything runs on the project's executor (`batch.executor`: worker processes with one BLAS thread each, the
+    nominal jump on one of them too, so that every distance and gain comes from the same arithmetic)."""
+    begun = time.perf_counter()
     chains = [(joint, kind) for joint in spec.joints for kind in spec.kinds]
     chains.sort(key=lambda chain: -len(parse_joint_label(chain[0])))
     positive = tuple(p for p in spec.peak_torques if p > 0)
     results: dict[tuple[str, str], list[PointResult]] = {}
-    if nominal_row.success and positive:
-        tasks = [ChainTask(spec, joint, kind, positive, nominal, float(nominal_row.distance_m or 0.0))
-                 for joint, kind in chains]
-        for (joint, kind), rows in zip(chains, map_in_processes(solve_chain, tasks, spec.workers)):
-            results[(joint, kind)] = rows
+    workers = min(spec.workers, max(1, len(chains) if positive else 1))
+    with executor_for(workers, preload=("gaitjump.problems.jump.jump_design",)) as executor:
+        try:
+            nominal, nominal_row = executor.submit(one_at_a_time, solve_nominal, spec).result()
+            nominal_time = time.perf_counter() - begun
+            if nominal_row.success and positive:
+                tasks = [ChainTask(spec, joint, kind, positive, nominal, float(nominal_row.distance_m or 0.0))
+                         for joint, kind in chains]
+                results = dict(zip(chains, _solve_chains(executor, tasks)))
+        except KeyboardInterrupt:
+            stop_now(executor)
+            raise
     points = []
     for joint in spec.joints:
         for kind in spec.kinds:
