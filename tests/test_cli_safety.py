@@ -228,12 +228,13 @@ def test_ctrl_c_during_a_batch_study_stops_the_batch_and_records_what_finished(s
 
 def test_ctrl_c_during_a_batch_on_worker_processes_ends_it_at_once(shared_data, tmp_path) -> None:
     spec = tmp_path / "splits.toml"
-    spec.write_text(BATCH_OF_SPLITS.replace("{folder}", str(shared_data.joinpath(*SUBJECT01))))
+    spec.write_text(BATCH_OF_SPLITS.replace("{folder}", str(shared_data.joinpath(*SUBJECT01)))
+                    .replace("mass = [72.6, 73.0]", "mass = [72.6, 73.0, 73.4, 73.8]"))
     run = Running("batch", str(spec), "--workers", "2", "--folder", str(tmp_path / "batch"))
-    run.wait_for("to run on 2 local processes")
-    time.sleep(3.0)         # the workers start and take their first studies
+    run.wait_for(" 1/8 ")   # the workers run; a later study of a worker reuses its solver and takes about a second
     code, after, _, ended = run.interrupt()
     assert code == 130 and ended < 10.0
     assert after == [BATCH_INTERRUPTED] or (len(after) >= 1 and after[-1] == BATCH_INTERRUPTED
                                             and all(line.startswith("[") for line in after[:-1])), after
-    assert len(_outcomes(tmp_path / "batch")) == 4
+    outcomes = _outcomes(tmp_path / "batch")
+    assert len(outcomes) == 8 and "not run" in outcomes, outcomes

@@ -63,6 +63,7 @@ def run_study(task: StudyTask) -> StudyOutcome:
     """Run one study in this process through the command line's `main`, its output captured; never raises for
     the study's own failures (they become the outcome)."""
     from gaitjump.problems.command_line.cli import main
+    from gaitjump.problems.command_line.interruption import caused_by_interrupt
 
     stream = io.StringIO()
     started = time.perf_counter()
@@ -72,7 +73,9 @@ def run_study(task: StudyTask) -> StudyOutcome:
             code = int(main([task.command, *task.argv, "--out", task.out]) or 0)
         except SystemExit as stop:
             code = stop.code if isinstance(stop.code, int) else 2
-        except Exception:  # noqa: BLE001 - a study's crash is its outcome; the batch goes on
+        except Exception as error:  # noqa: BLE001 - a study's crash is its outcome; the batch goes on
+            if caused_by_interrupt(error):
+                raise KeyboardInterrupt("interrupted") from error
             traceback.print_exc(file=stream)
             code = None
     log = stream.getvalue()

@@ -104,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser(_chosen(argv)).parse_args(argv)
     from gaitjump.ocp.ipopt import reporting
-    from gaitjump.problems.command_line.interruption import InterruptGuard
+    from gaitjump.problems.command_line.interruption import InterruptGuard, caused_by_interrupt
     from gaitjump.problems.command_line.result_folder import ResultFolder
 
     results: ResultFolder | None = None
@@ -122,6 +122,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     progress = None if args.quiet else sys.stderr
     guard = InterruptGuard(abandon, interrupted)
+
+    def on_interrupt(within: BaseException | None = None) -> int:
+        if guard.nested:  # a study inside a batch: the batch handles it (the result folder is discarded)
+            raise KeyboardInterrupt("interrupted") from within
+        if not guard.claim() and guard.claimant == "watchdog":  # the watchdog is already ending the process
+            guard.wait_forever()
+        guard.ignore_further()
+        abandon()
+        print(interrupted(), file=sys.stderr)
+        return INTERRUPT_EXIT_CODE
     with guard:
         try:
             if getattr(args, "out", None) is None:
@@ -137,17 +147,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                     results.commit(failed=code == EXIT_FAILED_SOLVE)
                 return code
         except KeyboardInterrupt:
-            if guard.nested:  # a study inside a batch: the batch handles it (the result folder is discarded)
-                raise
-            if not guard.claim() and guard.claimant == "watchdog":  # the watchdog is already ending the process
-                guard.wait_forever()
-            guard.ignore_further()
-            abandon()
-            print(interrupted(), file=sys.stderr)
-            return INTERRUPT_EXIT_CODE
+            return on_interrupt()
         except (ValueError, OSError, KeyError) as error:
+            if caused_by_interrupt(error):
+                return on_interrupt(error)
             print(f"gaitjump {args.command}: error: {_one_line(error)}", file=sys.stderr)
             return EXIT_BAD_INPUT
+        except Exception as error:
+            if caused_by_interrupt(error):
+                return on_interrupt(error)
+            raise
 
 
 def console() -> None:

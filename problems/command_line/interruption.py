@@ -35,6 +35,20 @@ _ACTIVE: list[InterruptGuard] = []
 """The guards entered in the main thread, outermost first; only the outermost one watches for Ctrl-C."""
 
 
+def caused_by_interrupt(error: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in the error's chain of causes: Ctrl-C landing inside a C extension's call
+    back into Python (CasADi's SWIG wrappers converting a DM with numpy) surfaces as `SystemError: ... returned a
+    result with an exception set`, its cause the interrupt, and must end the run as Ctrl-C does, not as a failure."""
+    seen: set[int] = set()
+    current: BaseException | None = error
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return True
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return False
+
+
 def take_interrupt() -> bool:
     """Claim a KeyboardInterrupt just caught for the caller's own handling, ignoring further Ctrl-C while it is handled
     (as the command line does for its own): True unless the watchdog has already claimed it (and is ending the
