@@ -121,3 +121,40 @@ def test_a_failing_writer_leaves_the_previous_file_intact(tmp_path: Path) -> Non
         write_json(target, {"bad": Unserialisable()})
     assert json.loads(target.read_text()) == {"ok": True}
     assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]
+
+
+def test_stick_gif_plays_in_real_time_and_draws_both_legs_and_their_ground_reactions(tmp_path: Path) -> None:
+    """1 s of motion at 25 frames per second: 26 frames of 40 ms (Pillow merges identical neighbours and adds up
+    their durations), equal axes within the size limit, the right leg in C0 and the left in C3, and each loaded
+    foot's arrow as long as its force (1 BW = 0.5 m: 300 N of a 70 kg subject is 0.218 m, 400 N 0.291 m)."""
+    from PIL import Image
+
+    from gaitjump.problems.shared.stick_animation import ARROW_M_PER_BW, GRAVITY, MAX_SIZE_PX, PALETTE, write_stick_gif
+
+    result = synthetic_result()
+    path = write_stick_gif(result, tmp_path / "motion.gif")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["motion.gif"]
+    image = Image.open(path)
+    durations = []
+    for k in range(image.n_frames):
+        image.seek(k)
+        durations.append(image.info["duration"])
+    assert sum(durations) == 26 * 40 and image.size[0] <= MAX_SIZE_PX[0] and image.size[1] <= MAX_SIZE_PX[1]
+    image.seek(0)
+    frame = np.asarray(image.convert("RGB"))
+    colours = {tuple(pixel) for pixel in frame.reshape(-1, 3)}
+    assert PALETTE["r"] in colours and PALETTE["l"] in colours
+    def extents(colour: tuple[int, int, int]) -> tuple[int, int]:
+        """Vertical extent [px] of the leg and of the arrow drawn in a colour: the leg's column is left of its
+        foot's centre of pressure (x = 0 and 0.05 m against COPs at 0.1 and 0.2 m); the legend, at the right
+        edge, is left out."""
+        rows, columns = np.nonzero(np.all(frame[:, : frame.shape[1] // 2] == colour, axis=2))
+        split = (columns.min() + columns.max()) / 2
+        leg, arrow = columns < split, columns > split
+        return int(np.ptp(rows[leg])), int(np.ptp(rows[arrow]))
+
+    leg, left_arrow = extents(PALETTE["l"])
+    _, right_arrow = extents(PALETTE["r"])
+    metre = leg / 1.0   # the leg is 1 m tall
+    assert left_arrow / metre == pytest.approx(400 / (MASS * GRAVITY) * ARROW_M_PER_BW, abs=0.02)
+    assert right_arrow / metre == pytest.approx(300 / (MASS * GRAVITY) * ARROW_M_PER_BW, abs=0.02)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gaitjump.files import atomic_path, write_atomic
+from gaitjump.files import write_atomic
 from gaitjump.problems.shared.study_outputs import (
     JOINT_ANGLE_NAMES,
     JOINT_MOMENT_NAMES,
@@ -36,10 +36,6 @@ MOMENT_LABELS = {"hip": "hip extension\nmoment [N·m/kg]", "knee": "knee extensi
                  "ankle": "ankle plantarflexion\nmoment [N·m/kg]"}
 POWER_LABELS = {joint: f"{joint} power [W/kg]\n(+ generated)" for joint in JOINT_NAMES}
 GRF_LABELS = {"fy": "vertical GRF [BW]", "fx": "horizontal GRF [BW]\n(forward +)"}
-ARROW_M_PER_BW = 0.5
-"""Length of a ground-reaction arrow in the animation per body weight of force."""
-GIF_FPS = 25
-"""Frames per second of the animation; frames are sampled at 1/GIF_FPS s of the study's time: real time."""
 GRAVITY = 9.81
 
 
@@ -146,62 +142,9 @@ def plot_com_path(result: StudyTrajectories, path: Path) -> Path:
     return save_figure(figure, path)
 
 
-def _frames(result: StudyTrajectories, fps: int) -> np.ndarray:
-    """Sample indices nearest to instants 1/fps apart: frames in real time whatever the (uneven) time grid."""
-    instants = np.arange(result.time[0], result.time[-1] + 0.5 / fps, 1.0 / fps)
-    return np.clip(np.searchsorted(result.time, instants), 0, result.time.size - 1)
-
-
-def animate_stick_figure(result: StudyTrajectories, path: Path, fps: int = GIF_FPS) -> Path:
+def animate_stick_figure(result: StudyTrajectories, path: Path) -> Path:
     """Stick-figure GIF in real time: right leg blue, left red (drawn thinner on top), HAT black, each foot's ground
-    reaction an arrow from its centre of pressure."""
-    if not result.stick_points:
-        raise ValueError("stick_points: no segments to animate")
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    reaction an arrow from its centre of pressure (drawn with Pillow: `stick_animation`)."""
+    from gaitjump.problems.shared.stick_animation import write_stick_gif
 
-    chains = list(result.stick_points.items())
-    every = _frames(result, fps)
-    weight = result.body_mass * GRAVITY
-    allx = np.concatenate([c[..., 0].ravel() for _, c in chains])
-    ally = np.concatenate([c[..., 1].ravel() for _, c in chains])
-    figure, axis = pyplot().subplots(figsize=(7.5, 3.8), layout="constrained")
-    axis.set_xlim(allx.min() - 0.3, allx.max() + 0.3)
-    axis.set_ylim(min(ally.min(), 0.0) - 0.05, max(ally.max(), ARROW_M_PER_BW * 2.5) + 0.1)
-    axis.set_aspect("equal")
-    axis.axhline(0.0, color="0.3", lw=1)
-    axis.set_xlabel("forward x [m]")
-    styles = {"r": {"color": "C0", "lw": 3.0}, "l": {"color": "C3", "lw": 1.6}}
-    lines, labelled = [], set()
-    for name, _ in sorted(chains, key=lambda item: item[0].endswith("_l")):  # left on top
-        side = name[-1] if name[-2:] in ("_r", "_l") else None
-        style = styles[side] if side else {"color": "k", "lw": 2.5}
-        label = {"r": "right", "l": "left"}.get(side) if side not in labelled else None  # once per side (arm and leg)
-        labelled.add(side)
-        lines.append((name, axis.plot([], [], "-o", ms=2.5, label=label, **style)[0]))
-    arrows = {side: axis.quiver([0.0], [0.0], [0.0], [0.0], angles="xy", scale_units="xy", scale=1.0,
-                                color=styles[side]["color"], width=0.006, zorder=3) for side in SIDES}
-    axis.legend(fontsize=8, loc="upper right")
-    title = axis.set_title("")
-    points = dict(chains)
-
-    def draw(frame: int) -> list:
-        k = every[frame]
-        for name, line in lines:
-            line.set_data(points[name][k, :, 0], points[name][k, :, 1])
-        for side, arrow in arrows.items():
-            cop, fx, fy = (result.grf[f"{side}_{q}"][k] for q in ("copx", "fx", "fy"))
-            loaded = np.isfinite(cop) and np.isfinite(fy) and fy > 0.0
-            arrow.set_offsets([[cop if loaded else 0.0, 0.0]])
-            scale = ARROW_M_PER_BW / weight if loaded else 0.0
-            arrow.set_UVC([fx * scale], [fy * scale])
-        title.set_text(f"t = {result.time[k]:.2f} s  (ground reaction: 1 BW = {ARROW_M_PER_BW:g} m)")
-        return [line for _, line in lines]
-
-    animation = FuncAnimation(figure, draw, frames=len(every), blit=False)
-    path = Path(path)
-    try:
-        with atomic_path(path) as temporary:
-            animation.save(temporary, writer=PillowWriter(fps=fps))
-    finally:
-        pyplot().close(figure)
-    return path
+    return write_stick_gif(result, path)
