@@ -77,6 +77,7 @@ class Reporting:
     log_dir: Path | None = None
     log_dir_shown: Path | None = None
     shared_logs: list[Path] = field(default_factory=list)
+    solvers: list[Any] = field(default_factory=list)
 
 
 _REPORTING = Reporting()
@@ -100,9 +101,31 @@ def reporting(progress: TextIO | None = None, log_dir: str | os.PathLike | None 
     finally:
         for shared in _REPORTING.shared_logs:
             shared.unlink(missing_ok=True)
-        for entry in [entry for entry, solver in _SHARED.items() if solver.reporting is _REPORTING]:
+        for solver in _REPORTING.solvers:
+            solver.closed = True
+        for entry in [entry for entry, solver in list(_SHARED.items()) if solver.reporting is _REPORTING]:
             del _SHARED[entry]
         _REPORTING = previous
+
+
+@dataclass(frozen=True)
+class ReportingPlace:
+    """Where the current solves report, in a form that pickles to a worker process: whether progress lines go to
+    stderr, and the log folders. `here()` reads the current context; `enter()` sets it up again in the worker."""
+
+    progress: bool = False
+    log_dir: str | None = None
+    log_dir_shown: str | None = None
+
+    @staticmethod
+    def here() -> ReportingPlace:
+        return ReportingPlace(_REPORTING.progress is not None,
+                              None if _REPORTING.log_dir is None else str(_REPORTING.log_dir),
+                              None if _REPORTING.log_dir_shown is None else str(_REPORTING.log_dir_shown))
+
+    def enter(self) -> Any:
+        """A `reporting` context with these settings (progress to this process's stderr)."""
+        return reporting(sys.stderr if self.progress else None, self.log_dir, self.log_dir_shown)
 
 
 class ProgressLine:
@@ -230,6 +253,8 @@ class _CachedSolver:
     progress: _Progress | None
     reporting: Reporting
     lock: threading.Lock = field(default_factory=threading.Lock)
+    closed: bool = False
+    """Its running log was deleted with its reporting context: a later solve builds a new solver."""
 
 
 SHARED_SOLVERS = 4
@@ -241,13 +266,10 @@ def _shared_solver(transcription: Transcription, key: tuple) -> _CachedSolver | 
     """A free solver built for another transcription of the same NLP (equal `digest()`), or None; the digest is
     only computed when a solver of the same size and options exists."""
     size = (transcription.problem.name, transcription.w.numel(), transcription.g.numel(), key)
-    if not any(entry[:4] == size for entry in _SHARED):
+    if not any(entry[:4] == size for entry in list(_SHARED)):
         return None
     cached = _SHARED.get((*size, transcription.digest()))
-    if cached is None or cached.lock.locked():
-        return None
-    cached.progress.lbg, cached.progress.ubg = transcription.lbg, transcription.ubg
-    return cached
+    return None if cached is None or cached.lock.locked() else cached
 
 
 def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool, line: ProgressLine) -> _CachedSolver:
@@ -255,7 +277,7 @@ def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool
     points differ only in their bounds), or build it (the costly SX derivative generation)."""
     ipopt = options.ipopt_options(Path("shared"), warm)
     key = (repr(sorted(ipopt.items())), options.progress_every, str(log_folder(options)[0]), warm)
-    if key in transcription.solvers:
+    if key in transcription.solvers and not transcription.solvers[key].closed:
         return transcription.solvers[key]
     shared_solver = _shared_solver(transcription, key)
     if shared_solver is not None:
@@ -265,8 +287,7 @@ def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool
     line.show(f"building the NLP: {transcription.w.numel()} variables, {transcription.g.numel()} constraints",
               force=True)
     shared = log_path_for(options, f".{label}-shared")
-    if options.log_dir is None and _REPORTING.log_dir is not None:
-        _REPORTING.shared_logs.append(shared)
+    deleted_at_the_end = options.log_dir is None and _REPORTING.log_dir is not None
     nlp_options: dict[str, Any] = {"ipopt": {**ipopt, "output_file": str(shared)}, "print_time": False,
                                    "error_on_fail": False}
     progress = _Progress(label, options.progress_every, transcription.w.numel(), transcription.g.numel(),
@@ -274,6 +295,9 @@ def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool
     nlp_options["iteration_callback"] = progress
     nlp = {"x": transcription.w, "f": transcription.objective, "g": transcription.g}
     cached = _CachedSolver(ca.nlpsol(f"{label}_nlp", "ipopt", nlp, nlp_options), shared, progress, _REPORTING)
+    if deleted_at_the_end:
+        _REPORTING.shared_logs.append(shared)
+        _REPORTING.solvers.append(cached)
     transcription.solvers[key] = cached
     _SHARED[(label, transcription.w.numel(), transcription.g.numel(), key, transcription.digest())] = cached
     while len(_SHARED) > SHARED_SOLVERS:
@@ -335,6 +359,10 @@ def _interruptible() -> Iterator[list[int]]:
     sys.stderr = filtered  # type: ignore[assignment]
     try:
         yield received
+    except Exception as error:
+        if received:  # the interrupt surfaced as another error (raised inside a C extension's call into Python)
+            raise KeyboardInterrupt("interrupted during the IPOPT solve") from error
+        raise
     finally:
         signal.signal(signal.SIGINT, previous)
         sys.stderr = stderr
@@ -362,15 +390,15 @@ def run(transcription: Transcription, options: SolverOptions, w0: np.ndarray,
         with _interruptible():
             cached = _solver_for(transcription, options, duals is not None, line)
             built = time.perf_counter()
-            offset = cached.shared_log.stat().st_size if cached.shared_log.exists() else 0
-            if cached.progress is not None:
-                cached.progress.calls = 0
-                cached.progress.line = line
             arguments: dict[str, Any] = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": transcription.lbg,
                                          "ubg": transcription.ubg}
             if duals is not None:
                 arguments["lam_x0"], arguments["lam_g0"] = duals
             with cached.lock:
+                offset = cached.shared_log.stat().st_size if cached.shared_log.exists() else 0
+                if cached.progress is not None:
+                    cached.progress.calls, cached.progress.line = 0, line
+                    cached.progress.lbg, cached.progress.ubg = transcription.lbg, transcription.ubg
                 result = cached.solver(**arguments)
                 stats = cached.solver.stats()
     except Exception as error:  # noqa: BLE001 - the contract is that no solver exception reaches the user

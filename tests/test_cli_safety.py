@@ -231,7 +231,7 @@ def test_ctrl_c_during_a_batch_on_worker_processes_ends_it_at_once(shared_data, 
     spec.write_text(BATCH_OF_SPLITS.replace("{folder}", str(shared_data.joinpath(*SUBJECT01)))
                     .replace("mass = [72.6, 73.0]", "mass = [72.6, 73.0, 73.4, 73.8]"))
     run = Running("batch", str(spec), "--workers", "2", "--folder", str(tmp_path / "batch"))
-    run.wait_for(" 1/8 ")   # the workers run; a later study of a worker reuses its solver and takes about a second
+    run.wait_for(" 1/8 ")   # at most 4 studies in flight when the first is recorded: at least 3 never start
     code, after, _, ended = run.interrupt()
     assert code == 130 and ended < 10.0
     assert after == [BATCH_INTERRUPTED] or (len(after) >= 1 and after[-1] == BATCH_INTERRUPTED

@@ -149,6 +149,19 @@ def test_problems_that_differ_only_in_bounds_share_one_solver(monkeypatch: pytes
     assert tighter.solve().success and len(constructions) == 3
 
 
+def test_a_solver_whose_running_log_was_deleted_is_built_again(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A reporting context deletes its solvers' running logs when it ends; the same problem solved in a second
+    context must not append to the deleted file (its solve's log would be empty), so it gets a new solver."""
+    from gaitjump.ocp import ipopt
+
+    monkeypatch.setattr(ipopt, "_SHARED", {})
+    problem = quiet(toys.double_integrator(intervals=10))
+    for _ in range(2):
+        with ipopt.reporting(log_dir=tmp_path):
+            solution = problem.solve()
+        assert solution.success and "EXIT: Optimal Solution Found" in solution.log_path.read_text()
+
+
 def test_warm_start_reuses_primal_and_dual_values() -> None:
     problem = quiet(toys.pendulum_swing_up(links=2, intervals=20))
     first = problem.solve()

@@ -153,8 +153,41 @@ def test_stick_gif_plays_in_real_time_and_draws_both_legs_and_their_ground_react
         leg, arrow = columns < split, columns > split
         return int(np.ptp(rows[leg])), int(np.ptp(rows[arrow]))
 
+    rows, _ = np.nonzero(np.all(frame[:, : frame.shape[1] // 2] == PALETTE["l"], axis=2))
+    ground = np.nonzero(np.all(frame == PALETTE["ground"], axis=2))[0]
+    assert np.bincount(ground).argmax() >= rows.max() - 3   # up is up: the left leg stands on the ground line
     leg, left_arrow = extents(PALETTE["l"])
     _, right_arrow = extents(PALETTE["r"])
     metre = leg / 1.0   # the leg is 1 m tall
     assert left_arrow / metre == pytest.approx(400 / (MASS * GRAVITY) * ARROW_M_PER_BW, abs=0.02)
     assert right_arrow / metre == pytest.approx(300 / (MASS * GRAVITY) * ARROW_M_PER_BW, abs=0.02)
+
+
+def test_stick_gif_leaves_out_unmeasured_points_and_forces(tmp_path: Path) -> None:
+    """A leg whose top point is NaN on some frames (an unmarked segment) and a NaN horizontal force draw nothing
+    there: no line to a corner, no arrow; the frames without them are the same pictures as before."""
+    from PIL import Image
+
+    from gaitjump.problems.shared.stick_animation import PALETTE, write_stick_gif
+
+    clean = synthetic_result()
+    legs = {name: points.copy() for name, points in clean.stick_points.items()}
+    legs["leg_r"][:100, 0, :] = np.nan
+    grf = dict(clean.grf, r_fx=np.where(clean.time < 0.5, np.nan, clean.grf["r_fx"]))
+    holed = StudyTrajectories(time=clean.time, body_mass=clean.body_mass, joint_angles=clean.joint_angles,
+                              joint_moments=clean.joint_moments, grf=grf, com=clean.com, stick_points=legs,
+                              events=clean.events)
+    frames = {}
+    for name, result in (("clean", clean), ("holed", holed)):
+        image = Image.open(write_stick_gif(result, tmp_path / f"{name}.gif"))
+        image.seek(0)
+        frames[name] = np.asarray(image.convert("RGB"))
+    blue = np.all(frames["holed"] == PALETTE["r"], axis=2)
+    assert 0 < blue.sum() < np.all(frames["clean"] == PALETTE["r"], axis=2).sum()
+    rows, columns = np.nonzero(blue[:, : blue.shape[1] // 2])
+    assert rows.min() > 40 and columns.min() > 40   # nothing drawn toward the top-left corner
+    with pytest.raises(ValueError, match="no finite point"):
+        write_stick_gif(StudyTrajectories(time=clean.time, body_mass=MASS, joint_angles={}, joint_moments={},
+                                          grf=clean.grf, com=clean.com,
+                                          stick_points={"leg_r": np.full_like(legs["leg_r"], np.nan)}),
+                        tmp_path / "empty.gif")

@@ -32,7 +32,7 @@ from typing import Any, TypeVar
 Task = TypeVar("Task")
 SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """Set in every worker process before its first solve (CasADi loads its OpenBLAS with the IPOPT plugin)."""
-_ONE_TASK = threading.Lock()
+_ONE_TASK = threading.RLock()  # re-entrant: a task may run a sweep that uses the serial executor itself
 
 
 class SerialExecutor(cf.Executor):

@@ -14,16 +14,20 @@ The default grid (hip, knee, ankle, all x 0:100:25 N m per leg, active devices) 
 """
 from __future__ import annotations
 
+import csv
+import io
 import math
 import time
 import tomllib
 from dataclasses import dataclass, field, fields, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 
 from gaitjump.problems.shared.study_figures import pyplot
 from gaitjump import ocp
+from gaitjump.ocp.ipopt import ReportingPlace
 from gaitjump.models.exoskeleton import DEVICE_JOINTS, DEVICE_KINDS, JointDevice
 from gaitjump.problems.jump.jump_device import design_parameters, jump_with_device, solve_from
 from gaitjump.problems.jump.jump_report import jump_summary, jump_trajectories
@@ -207,6 +211,7 @@ class ChainTask:
     peak_torques: tuple[float, ...]
     nominal: ocp.Solution
     nominal_distance: float
+    reports: ReportingPlace = ReportingPlace()
 
 
 def solve_chain(task: ChainTask) -> list[PointResult]:
@@ -214,6 +219,11 @@ def solve_chain(task: ChainTask) -> list[PointResult]:
     point that fails from its neighbour is tried once more from the nominal jump, the next nearest. The points of a
     chain are one NLP with other bounds, so they share one solver (`ocp.ipopt`); their neighbour's multipliers are
     not taken (docs/exoskeleton.md: on the 8-interval mesh that failed at the ankle and was no faster elsewhere)."""
+    with task.reports.enter():
+        return _solve_chain(task)
+
+
+def _solve_chain(task: ChainTask) -> list[PointResult]:
     start, start_name = task.nominal, "nominal"
     results = []
     for peak in task.peak_torques:
@@ -231,11 +241,12 @@ def solve_chain(task: ChainTask) -> list[PointResult]:
     return results
 
 
-def solve_nominal(spec: SweepSpec) -> tuple[ocp.Solution, PointResult]:
+def solve_nominal(spec: SweepSpec, reports: ReportingPlace = ReportingPlace()) -> tuple[ocp.Solution, PointResult]:
     """The sweep's nominal jump from the standing guess, and its row."""
     begun, cpu = time.perf_counter(), time.process_time()
     jump = standing_long_jump(spec.jump_options())
-    solution = jump.solve("standing")
+    with reports.enter():
+        solution = jump.solve("standing")
     row = _point("none", "none", 0.0, solution, (time.perf_counter() - begun, time.process_time() - cpu),
                  "standing guess", None, _figures(jump, solution))
     return solution, replace(row, gain_m=0.0) if row.success else row
@@ -275,13 +286,14 @@ def run_sweep(spec: SweepSpec) -> SweepResult:
     positive = tuple(p for p in spec.peak_torques if p > 0)
     results: dict[tuple[str, str], list[PointResult]] = {}
     workers = min(spec.workers, max(1, len(chains) if positive else 1))
+    reports = ReportingPlace.here()   # the workers' solves log and show progress where the caller's do
     with executor_for(workers, preload=("gaitjump.problems.jump.jump_design",)) as executor:
         try:
-            nominal, nominal_row = executor.submit(one_at_a_time, solve_nominal, spec).result()
+            nominal, nominal_row = executor.submit(one_at_a_time, partial(solve_nominal, reports=reports), spec).result()
             nominal_time = time.perf_counter() - begun
             if nominal_row.success and positive:
-                tasks = [ChainTask(spec, joint, kind, positive, nominal, float(nominal_row.distance_m or 0.0))
-                         for joint, kind in chains]
+                tasks = [ChainTask(spec, joint, kind, positive, nominal, float(nominal_row.distance_m or 0.0),
+                                   reports) for joint, kind in chains]
                 results = dict(zip(chains, _solve_chains(executor, tasks)))
         except KeyboardInterrupt:
             stop_now(executor)
@@ -327,8 +339,11 @@ def write_sweep_table(path: Path, result: SweepResult) -> Path:
             return ""
         return f"{value:.6g}" if isinstance(value, float) else str(value)
 
-    lines = [",".join(columns)] + [",".join(cell(value) for value in row) for row in rows]
-    return write_atomic(path, lambda f: f.write("\n".join(lines) + "\n"))
+    buffer = io.StringIO()
+    table = csv.writer(buffer, lineterminator="\n")
+    table.writerow(columns)
+    table.writerows([cell(value) for value in row] for row in rows)
+    return write_atomic(path, lambda f: f.write(buffer.getvalue()))
 
 
 def plot_sweep(path: Path, result: SweepResult) -> Path:

@@ -38,6 +38,13 @@ def frame_indices(time: np.ndarray, fps: int = GIF_FPS) -> np.ndarray:
     return np.clip(np.searchsorted(time, instants), 0, time.size - 1)
 
 
+def _finite_runs(chain: np.ndarray) -> list[np.ndarray]:
+    """The runs of consecutive finite points of a (k, 2) chain."""
+    finite = np.isfinite(chain).all(axis=1)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], finite.astype(int), [0]])))
+    return [chain[start:stop] for start, stop in zip(edges[::2], edges[1::2])]
+
+
 def _side(chain: str) -> str | None:
     return chain[-1] if chain[-2:] in ("_r", "_l") else None
 
@@ -47,13 +54,16 @@ class _Canvas:
 
     def __init__(self, result: StudyTrajectories) -> None:
         points = np.concatenate([chain.reshape(-1, 2) for chain in result.stick_points.values()])
+        if not np.isfinite(points).all(axis=1).any():
+            raise ValueError("stick_points: no finite point to animate")
         self.x0 = float(np.nanmin(points[:, 0])) - MARGIN_M[0]
         x1 = float(np.nanmax(points[:, 0])) + MARGIN_M[0]
         self.y0 = min(float(np.nanmin(points[:, 1])), 0.0) - 0.05
         y1 = max(float(np.nanmax(points[:, 1])), ARROW_M_PER_BW * 2.5) + MARGIN_M[1]
         self.top = 22  # the title's row
         self.scale = min(MAX_SIZE_PX[0] / (x1 - self.x0), (MAX_SIZE_PX[1] - self.top - 18) / (y1 - self.y0))
-        self.size = (int(np.ceil((x1 - self.x0) * self.scale)), int(np.ceil((y1 - self.y0) * self.scale)) + self.top + 18)
+        self.size = (min(int(np.ceil((x1 - self.x0) * self.scale)), MAX_SIZE_PX[0]),
+                     min(int(np.ceil((y1 - self.y0) * self.scale)) + self.top + 18, MAX_SIZE_PX[1]))
         self.height = self.size[1] - 18
 
     def xy(self, x: np.ndarray, y: np.ndarray) -> list[tuple[float, float]]:
@@ -77,7 +87,7 @@ def _background(canvas: _Canvas, chains: list[str], font: ImageFont.ImageFont) -
     for metre in np.arange(np.ceil(canvas.x0 * 2) / 2, canvas.x0 + canvas.size[0] / canvas.scale, 0.5):
         (x, y), = canvas.xy([metre], [0.0])
         draw.line([(x, y), (x, y + 4)], fill=ink["ground"], width=1)
-        draw.text((x + 2, y + 4), f"{metre:g}", fill=ink["text"], font=font)
+        draw.text((x + 2, y + 4), f"{metre + 0.0:g}", fill=ink["text"], font=font)
     draw.text((canvas.size[0] - 110, canvas.size[1] - 14), "forward x [m]", fill=ink["text"], font=font)
     legend = [side for side in SIDES if any(_side(chain) == side for chain in chains)]
     for row, side in enumerate(legend):
@@ -117,13 +127,16 @@ def write_stick_gif(result: StudyTrajectories, path: Path, fps: int = GIF_FPS) -
         for name in chains:
             side = _side(name)
             colour = ink[side] if side else ink["black"]
-            points = canvas.xy(result.stick_points[name][k, :, 0], result.stick_points[name][k, :, 1])
-            draw.line(points, fill=colour, width=LINE_PX[side], joint="curve")
-            for x, y in points:
-                draw.ellipse([x - 2, y - 2, x + 2, y + 2], fill=colour)
+            chain = result.stick_points[name][k]
+            for run in _finite_runs(chain):   # a segment with an unmeasured end (NaN) is not drawn
+                points = canvas.xy(run[:, 0], run[:, 1])
+                if len(points) > 1:
+                    draw.line(points, fill=colour, width=LINE_PX[side], joint="curve")
+                for x, y in points:
+                    draw.ellipse([x - 2, y - 2, x + 2, y + 2], fill=colour)
         for side in SIDES:
             cop, fx, fy = (result.grf[f"{side}_{q}"][k] for q in ("copx", "fx", "fy"))
-            if np.isfinite(cop) and np.isfinite(fy) and fy > 0.0:
+            if np.isfinite(cop) and np.isfinite(fx) and np.isfinite(fy) and fy > 0.0:
                 length = ARROW_M_PER_BW / weight
                 start, end = canvas.xy([cop, cop + fx * length], [0.0, fy * length])
                 _arrow(draw, start, end, ink[side])
