@@ -341,9 +341,10 @@ class _WithoutInterruptWarning:
 
 
 @contextmanager
-def _interruptible() -> Iterator[list[int]]:
+def interruptible() -> Iterator[list[int]]:
     """While IPOPT runs: Ctrl-C is recorded (CasADi's interrupt check then stops IPOPT at its next iteration and
-    returns a failure) and raised as KeyboardInterrupt when the solve returns. Only the main thread receives
+    returns a failure) and raised as KeyboardInterrupt when the solve returns; wrap any direct `ca.nlpsol` build or
+    call in it, or CasADi may swallow the interrupt. Only the main thread receives
     signals; a SIGINT the process ignores stays ignored."""
     received: list[int] = []
     if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
@@ -387,7 +388,7 @@ def run(transcription: Transcription, options: SolverOptions, w0: np.ndarray,
     offset = 0
     line = ProgressLine(transcription.problem.name)
     try:
-        with _interruptible():
+        with interruptible():
             cached = _solver_for(transcription, options, duals is not None, line)
             built = time.perf_counter()
             arguments: dict[str, Any] = {"x0": w0, "lbx": lbx, "ubx": ubx, "lbg": transcription.lbg,

@@ -223,7 +223,13 @@ def test_ctrl_c_during_a_batch_study_stops_the_batch_and_records_what_finished(s
     outcomes = _outcomes(tmp_path / "batch")
     finished = outcomes.count("done")   # the batch stopped where the interrupt landed, nothing after it ran
     assert 1 <= finished < 4 and outcomes == ["done"] * finished + ["not run"] * (4 - finished), outcomes
-    assert not [name for name in hidden(tmp_path / "batch") if ".staging" in name]
+    # When the interrupt waits in C code longer than the guard's grace, the watchdog writes the table and ends the
+    # process at once: the staging copies of the studies it cut short stay (all "not run"), and the next run into
+    # the folder removes them; otherwise none is left.
+    with open(tmp_path / "batch" / "results.csv", newline="", encoding="utf-8") as stream:
+        not_run = [row["study"] for row in csv.DictReader(stream) if row["outcome"] == "not run"]
+    leftovers = [name for name in hidden(tmp_path / "batch") if ".staging" in name]
+    assert all(any(name.startswith(f".{study}.staging") for study in not_run) for name in leftovers), leftovers
 
 
 def test_ctrl_c_during_a_batch_on_worker_processes_ends_it_at_once(shared_data, tmp_path) -> None:

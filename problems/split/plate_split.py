@@ -40,6 +40,7 @@ from gaitjump.measurements.events import FootForce
 from gaitjump.measurements.reduction import FootGround, PlateTotal, SagittalTrial, ground_on_times
 from gaitjump.measurements.single_plate import coverage, force_complete
 from gaitjump.models.sagittal_body import SagittalBody
+from gaitjump.ocp.ipopt import interruptible
 from gaitjump.problems.gait.gait_contact_plan import point_tracks
 
 SPLIT_CRITERIA = ("cop-continuity", "force-smooth")
@@ -267,8 +268,9 @@ def build_support(problem: SupportProblem, weight: float, floor: float, options:
     prior = (ca.sumsqr((x_t[index] - problem.trailing_prior[index]) / options.cop_scale_m)
              + ca.sumsqr((x_l[index] - problem.leading_prior[index]) / options.cop_scale_m)) / max(index.size, 1)
     nlp = {"x": ca.vertcat(share, x_t, x_l), "p": cop_weight, "f": smooth + cop_weight * prior, "g": constraints}
-    solver = ca.nlpsol("plate_split", "ipopt", nlp, {"print_time": False, "ipopt": {
-        "print_level": 0, "sb": "yes", "tol": options.tolerance, "max_iter": options.max_iter}})
+    with interruptible():
+        solver = ca.nlpsol("plate_split", "ipopt", nlp, {"print_time": False, "ipopt": {
+            "print_level": 0, "sb": "yes", "tol": options.tolerance, "max_iter": options.max_iter}})
     tau = np.clip((problem.time - problem.support.start) / duration, 0.0, 1.0)
     guess = np.concatenate([np.clip(1.0 - tau, lower_share, upper_share),
                             np.clip(problem.trailing_prior, lower[n:2 * n], upper[n:2 * n]),
@@ -288,9 +290,10 @@ def solve_built(problem: SupportProblem, nlp: SupportNLP, cop_weight: float, sta
     one vector) or the built guess; never raises on a failed solve."""
     n = problem.time.size
     started = clock.perf_counter()
-    result = nlp.solver(x0=nlp.guess if start is None else np.clip(start, nlp.lower, nlp.upper), p=cop_weight,
-                        lbx=nlp.lower, ubx=nlp.upper, lbg=nlp.lbg, ubg=nlp.ubg)
-    stats = nlp.solver.stats()
+    with interruptible():   # Ctrl-C inside the solve is raised after it, not swallowed by CasADi
+        result = nlp.solver(x0=nlp.guess if start is None else np.clip(start, nlp.lower, nlp.upper), p=cop_weight,
+                            lbx=nlp.lower, ubx=nlp.upper, lbg=nlp.lbg, ubg=nlp.ubg)
+        stats = nlp.solver.stats()
     values = np.asarray(result["x"]).ravel()
     return SupportSolve(support=problem.support, status=str(stats["return_status"]), success=bool(stats["success"]),
                         iterations=int(stats["iter_count"]),
