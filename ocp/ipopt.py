@@ -78,6 +78,7 @@ class Reporting:
     log_dir_shown: Path | None = None
     shared_logs: list[Path] = field(default_factory=list)
     solvers: list[Any] = field(default_factory=list)
+    """The solvers whose running logs (`shared_logs`) are deleted at the end: closed then, and shared no more."""
 
 
 _REPORTING = Reporting()
@@ -103,7 +104,7 @@ def reporting(progress: TextIO | None = None, log_dir: str | os.PathLike | None 
             shared.unlink(missing_ok=True)
         for solver in _REPORTING.solvers:
             solver.closed = True
-        for entry in [entry for entry, solver in list(_SHARED.items()) if solver.reporting is _REPORTING]:
+        for entry in [entry for entry, solver in list(_SHARED.items()) if solver.closed]:
             del _SHARED[entry]
         _REPORTING = previous
 
@@ -245,13 +246,12 @@ def log_path_for(options: SolverOptions, label: str) -> Path:
 
 @dataclass
 class _CachedSolver:
-    """An nlpsol built once per NLP and option set, with the IPOPT log file it appends to, the reporting context it
-    logs for, and a lock held while it solves (MUMPS is not thread-safe)."""
+    """An nlpsol built once per NLP and option set, with the IPOPT log file it appends to and a lock held while it
+    solves (MUMPS is not thread-safe)."""
 
     solver: ca.Function
     shared_log: Path
     progress: _Progress | None
-    reporting: Reporting
     lock: threading.Lock = field(default_factory=threading.Lock)
     closed: bool = False
     """Its running log was deleted with its reporting context: a later solve builds a new solver."""
@@ -262,13 +262,18 @@ SHARED_SOLVERS = 4
 _SHARED: dict[tuple, _CachedSolver] = {}
 
 
+def _shape(transcription: Transcription, key: tuple) -> tuple:
+    """What two transcriptions must share, besides their digest, to share a solver: name, sizes and options."""
+    return transcription.problem.name, transcription.w.numel(), transcription.g.numel(), key
+
+
 def _shared_solver(transcription: Transcription, key: tuple) -> _CachedSolver | None:
     """A free solver built for another transcription of the same NLP (equal `digest()`), or None; the digest is
-    only computed when a solver of the same size and options exists."""
-    size = (transcription.problem.name, transcription.w.numel(), transcription.g.numel(), key)
-    if not any(entry[:4] == size for entry in list(_SHARED)):
+    only computed when a solver of the same shape exists."""
+    shape = _shape(transcription, key)
+    if not any(entry[:-1] == shape for entry in list(_SHARED)):
         return None
-    cached = _SHARED.get((*size, transcription.digest()))
+    cached = _SHARED.get((*shape, transcription.digest()))
     return None if cached is None or cached.lock.locked() else cached
 
 
@@ -294,12 +299,12 @@ def _solver_for(transcription: Transcription, options: SolverOptions, warm: bool
                          transcription.lbg, transcription.ubg)
     nlp_options["iteration_callback"] = progress
     nlp = {"x": transcription.w, "f": transcription.objective, "g": transcription.g}
-    cached = _CachedSolver(ca.nlpsol(f"{label}_nlp", "ipopt", nlp, nlp_options), shared, progress, _REPORTING)
+    cached = _CachedSolver(ca.nlpsol(f"{label}_nlp", "ipopt", nlp, nlp_options), shared, progress)
     if deleted_at_the_end:
         _REPORTING.shared_logs.append(shared)
         _REPORTING.solvers.append(cached)
     transcription.solvers[key] = cached
-    _SHARED[(label, transcription.w.numel(), transcription.g.numel(), key, transcription.digest())] = cached
+    _SHARED[(*_shape(transcription, key), transcription.digest())] = cached
     while len(_SHARED) > SHARED_SOLVERS:
         del _SHARED[next(iter(_SHARED))]
     return cached

@@ -148,15 +148,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return code
         except KeyboardInterrupt:
             return on_interrupt()
-        except (ValueError, OSError, KeyError) as error:
-            if caused_by_interrupt(error):
-                return on_interrupt(error)
-            print(f"gaitjump {args.command}: error: {_one_line(error)}", file=sys.stderr)
-            return EXIT_BAD_INPUT
         except Exception as error:
             if caused_by_interrupt(error):
                 return on_interrupt(error)
-            raise
+            if not isinstance(error, (ValueError, OSError, KeyError)):
+                raise
+            print(f"gaitjump {args.command}: error: {_one_line(error)}", file=sys.stderr)
+            return EXIT_BAD_INPUT
 
 
 def console() -> None:

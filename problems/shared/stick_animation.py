@@ -28,12 +28,14 @@ MARGIN_M = (0.3, 0.1)
 PALETTE = {"white": (255, 255, 255), "black": (0, 0, 0), "ground": (77, 77, 77), "text": (89, 89, 89),
            "r": (31, 119, 180), "l": (214, 39, 40)}
 """Colours by name; "r" and "l" are matplotlib's C0 and C3, the legs' colours in every other figure."""
+INK = {name: index for index, name in enumerate(PALETTE)}
+"""Palette index of each colour."""
 LINE_PX = {"r": 4, "l": 2, None: 3}
 """Line widths of the right leg, the left leg and the unsided chains (HAT, trunk) [px]."""
 
 
 def frame_indices(time: np.ndarray, fps: int = GIF_FPS) -> np.ndarray:
-    """Sample indices nearest to instants 1/fps apart: frames in real time whatever the (uneven) time grid."""
+    """The first sample at or after each instant 1/fps apart: frames in real time whatever the (uneven) time grid."""
     instants = np.arange(time[0], time[-1] + 0.5 / fps, 1.0 / fps)
     return np.clip(np.searchsorted(time, instants), 0, time.size - 1)
 
@@ -71,29 +73,29 @@ class _Canvas:
                         (self.height - (np.asarray(y) - self.y0) * self.scale).tolist()))
 
 
-def _palette_image(size: tuple[int, int]) -> tuple[Image.Image, dict[str, int]]:
-    image = Image.new("P", size, 0)
+def _palette_image(size: tuple[int, int]) -> Image.Image:
+    image = Image.new("P", size, INK["white"])
     colours = list(PALETTE.values())
     image.putpalette([channel for colour in colours for channel in colour] + [0] * 3 * (256 - len(colours)))
-    return image, {name: index for index, name in enumerate(PALETTE)}
+    return image
 
 
 def _background(canvas: _Canvas, chains: list[str], font: ImageFont.ImageFont) -> Image.Image:
     """Ground line, a tick and label every 0.5 m along it, the axis name and the legend: drawn once."""
-    image, ink = _palette_image(canvas.size)
+    image = _palette_image(canvas.size)
     draw = ImageDraw.Draw(image)
     (left, ground), (right, _) = canvas.xy([canvas.x0, canvas.x0 + canvas.size[0] / canvas.scale], [0.0, 0.0])
-    draw.line([(left, ground), (right, ground)], fill=ink["ground"], width=1)
+    draw.line([(left, ground), (right, ground)], fill=INK["ground"], width=1)
     for metre in np.arange(np.ceil(canvas.x0 * 2) / 2, canvas.x0 + canvas.size[0] / canvas.scale, 0.5):
         (x, y), = canvas.xy([metre], [0.0])
-        draw.line([(x, y), (x, y + 4)], fill=ink["ground"], width=1)
-        draw.text((x + 2, y + 4), f"{metre + 0.0:g}", fill=ink["text"], font=font)
-    draw.text((canvas.size[0] - 110, canvas.size[1] - 14), "forward x [m]", fill=ink["text"], font=font)
+        draw.line([(x, y), (x, y + 4)], fill=INK["ground"], width=1)
+        draw.text((x + 2, y + 4), f"{metre + 0.0:g}", fill=INK["text"], font=font)
+    draw.text((canvas.size[0] - 110, canvas.size[1] - 14), "forward x [m]", fill=INK["text"], font=font)
     legend = [side for side in SIDES if any(_side(chain) == side for chain in chains)]
     for row, side in enumerate(legend):
         y = canvas.top + 6 + 14 * row
-        draw.line([(canvas.size[0] - 70, y), (canvas.size[0] - 50, y)], fill=ink[side], width=LINE_PX[side])
-        draw.text((canvas.size[0] - 45, y - 6), {"r": "right", "l": "left"}[side], fill=ink["black"], font=font)
+        draw.line([(canvas.size[0] - 70, y), (canvas.size[0] - 50, y)], fill=INK[side], width=LINE_PX[side])
+        draw.text((canvas.size[0] - 45, y - 6), {"r": "right", "l": "left"}[side], fill=INK["black"], font=font)
     return image
 
 
@@ -118,7 +120,6 @@ def write_stick_gif(result: StudyTrajectories, path: Path, fps: int = GIF_FPS) -
     chains = sorted(result.stick_points, key=lambda name: name.endswith("_l"))  # left drawn last, on top
     font = ImageFont.load_default()
     background = _background(canvas, chains, font)
-    _, ink = _palette_image((1, 1))
     weight = result.body_mass * GRAVITY
     frames = []
     for k in frame_indices(result.time, fps):
@@ -126,7 +127,7 @@ def write_stick_gif(result: StudyTrajectories, path: Path, fps: int = GIF_FPS) -
         draw = ImageDraw.Draw(image)
         for name in chains:
             side = _side(name)
-            colour = ink[side] if side else ink["black"]
+            colour = INK[side] if side else INK["black"]
             chain = result.stick_points[name][k]
             for run in _finite_runs(chain):   # a segment with an unmeasured end (NaN) is not drawn
                 points = canvas.xy(run[:, 0], run[:, 1])
@@ -139,9 +140,9 @@ def write_stick_gif(result: StudyTrajectories, path: Path, fps: int = GIF_FPS) -
             if np.isfinite(cop) and np.isfinite(fx) and np.isfinite(fy) and fy > 0.0:
                 length = ARROW_M_PER_BW / weight
                 start, end = canvas.xy([cop, cop + fx * length], [0.0, fy * length])
-                _arrow(draw, start, end, ink[side])
+                _arrow(draw, start, end, INK[side])
         draw.text((8, 4), f"t = {result.time[k]:.2f} s  (ground reaction: 1 BW = {ARROW_M_PER_BW:g} m)",
-                  fill=ink["black"], font=font)
+                  fill=INK["black"], font=font)
         frames.append(image)
     duration_ms = int(round(1000.0 / fps))
     return write_atomic(Path(path), lambda stream: frames[0].save(

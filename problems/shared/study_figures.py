@@ -1,8 +1,7 @@
 """Figures of a study a biomechanist can read: each y axis names its quantity and sign convention, right and left
 differ in colour and line (a coincident pair shows as a dashed red line on a solid blue one), events are marked on
-every panel and named above the top one, and the layout makes room for every label whatever the numbers; the
-stick-figure GIF plays in real time with the right leg blue, the left red, and each foot's ground reaction drawn
-as an arrow from its centre of pressure (1 BW = 0.5 m).
+every panel and named above the top one, and the layout makes room for every label whatever the numbers (the
+stick-figure GIF, in the same colours, is `stick_animation`'s).
 
 matplotlib is imported when the first figure is drawn (`pyplot`): it takes most of a second, which
 `gaitjump --help` and argument errors must not wait for.
@@ -140,11 +139,3 @@ def plot_com_path(result: StudyTrajectories, path: Path) -> Path:
     if result.events:
         axis.legend(fontsize=7, loc="best")
     return save_figure(figure, path)
-
-
-def animate_stick_figure(result: StudyTrajectories, path: Path) -> Path:
-    """Stick-figure GIF in real time: right leg blue, left red (drawn thinner on top), HAT black, each foot's ground
-    reaction an arrow from its centre of pressure (drawn with Pillow: `stick_animation`)."""
-    from gaitjump.problems.shared.stick_animation import write_stick_gif
-
-    return write_stick_gif(result, path)

@@ -179,7 +179,8 @@ def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mappi
                         animate: bool = True) -> list[Path]:
     """Write the four CSV tables, their .sto twins, the figures, the animation and, last, summary.json into
     out_dir; a previous summary.json is removed first, so a crash part-way leaves no summary claiming success."""
-    from gaitjump.problems.shared import study_figures  # it imports this module
+    from gaitjump.problems.shared import study_figures  # they import this module
+    from gaitjump.problems.shared.stick_animation import write_stick_gif
 
     out_dir = Path(out_dir)
     (out_dir / "summary.json").unlink(missing_ok=True)
@@ -194,6 +195,6 @@ def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mappi
     written.append(study_figures.plot_com_path(result, out_dir / "com_path.png"))
     written += study_figures.plot_joint_figures(result, out_dir)
     if animate and result.stick_points:
-        written.append(study_figures.animate_stick_figure(result, out_dir / "animation.gif"))
+        written.append(write_stick_gif(result, out_dir / "animation.gif"))
     written.append(write_json(out_dir / "summary.json", summary))
     return written
