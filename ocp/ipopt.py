@@ -31,6 +31,15 @@ from .solution import Solution
 from .transcription import Transcription
 
 
+MUMPS_MEM_PERCENT = 10
+"""Extra working space MUMPS allocates over its estimate [%] (IPOPT's `mumps_mem_percent`, default 1000). IPOPT's
+eleven-fold work array is allocated at every factorisation (several per iteration when the Hessian is regularised)
+and, when glibc maps it afresh, faulted in again page by page: the default 16-interval jump took 1.5 million page
+faults and 4 s of system time. At 10 % it took 124,000, 0.4 s, and 12 % less wall time, with the same iterations
+and objective (docs/engine.md). Too small a space costs nothing but a retry: IPOPT doubles it when MUMPS reports
+INFO(1) = -8 or -9, and keeps the larger value."""
+
+
 @dataclass
 class SolverOptions:
     """IPOPT settings; `ipopt` passes any other IPOPT option through unchanged (e.g. {"mu_strategy": "monotone"})."""
@@ -57,6 +66,8 @@ class SolverOptions:
             "hessian_approximation": self.hessian, "print_level": 0, "sb": "yes",
             "output_file": str(log_path), "file_print_level": 5,
         }
+        if self.linear_solver == "mumps":
+            options["mumps_mem_percent"] = MUMPS_MEM_PERCENT
         if self.max_wall_time is not None:
             options["max_wall_time"] = float(self.max_wall_time)
         options.update(self.ipopt)

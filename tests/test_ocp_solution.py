@@ -182,6 +182,20 @@ def test_a_warm_start_keeps_its_barrier_against_the_study_mu_init() -> None:
     assert again.success and again.history["mu"][0] <= 1e-6 and again.iterations <= 3
 
 
+def test_mumps_small_working_space_changes_no_iterate() -> None:
+    """The engine's MUMPS working space (10 % over the estimate instead of IPOPT's 1000 %, ocp.ipopt) changes only
+    memory: the swing-up, whose Hessian needs regularising, takes the same iterations to the same optimum, and even
+    no extra space at all (IPOPT retries with more) gives the same iterates."""
+    assert ocp.SolverOptions().ipopt_options(Path("log"), warm=False)["mumps_mem_percent"] == 10
+    default = quiet(toys.pendulum_swing_up(links=2, intervals=20)).solve()
+    assert default.success
+    for percent in (1000, 0):
+        other = quiet(toys.pendulum_swing_up(links=2, intervals=20), ipopt={"mumps_mem_percent": percent}).solve()
+        assert other.success and other.iterations == default.iterations
+        assert other.objective == pytest.approx(default.objective, rel=1e-12)
+        np.testing.assert_allclose(other.history["inf_pr"], default.history["inf_pr"], rtol=1e-9, atol=1e-14)
+
+
 def test_csv_and_sto_round_trip(tmp_path: Path) -> None:
     solution = quiet(toys.point_mass_jump(intervals=6)).solve()
     assert solution.success
