@@ -40,6 +40,12 @@ and objective (docs/engine.md). Too small a space costs nothing but a retry: IPO
 INFO(1) = -8 or -9, and keeps the larger value."""
 
 
+MUMPS_ORDERING = 5
+"""MUMPS's fill-reducing ordering (`mumps_pivot_order`, ICNTL(7)): 5 is METIS. MUMPS's automatic choice (7) took
+METIS for the jump but not for the walk, whose periodicity closes its banded KKT system into a ring: there it cost
+four times as much per iteration (docs/engine.md)."""
+
+
 @dataclass
 class SolverOptions:
     """IPOPT settings; `ipopt` passes any other IPOPT option through unchanged (e.g. {"mu_strategy": "monotone"})."""
@@ -67,7 +73,7 @@ class SolverOptions:
             "output_file": str(log_path), "file_print_level": 5,
         }
         if self.linear_solver == "mumps":
-            options["mumps_mem_percent"] = MUMPS_MEM_PERCENT
+            options.update({"mumps_mem_percent": MUMPS_MEM_PERCENT, "mumps_pivot_order": MUMPS_ORDERING})
         if self.max_wall_time is not None:
             options["max_wall_time"] = float(self.max_wall_time)
         options.update(self.ipopt)

@@ -62,11 +62,19 @@ class SerialExecutor(cf.Executor):
         self._shut = True
 
 
+def use_one_blas_thread() -> None:
+    """One BLAS thread for the solves of this process, unless the environment already says how many
+    (`SINGLE_THREAD_ENV`); it takes effect when CasADi's IPOPT plugin loads OpenBLAS, at the first solver built.
+    The `gaitjump` command does this too: the default 16-interval jump took 49.6 s of CPU with the default threads
+    and 29.4 s with one, the same wall time on an idle machine, the same distance to 1e-9 m (docs/engine.md)."""
+    for name, value in SINGLE_THREAD_ENV.items():
+        os.environ.setdefault(name, value)
+
+
 def _start_worker(preload: Sequence[str] = ()) -> None:
     """A worker's start: one BLAS thread (unless the environment says otherwise), then the modules its tasks
     need imported, so that a task's wall time is its own."""
-    for name, value in SINGLE_THREAD_ENV.items():
-        os.environ.setdefault(name, value)
+    use_one_blas_thread()
     for module in preload:
         importlib.import_module(module)
 
