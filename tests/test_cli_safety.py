@@ -134,7 +134,7 @@ def test_ctrl_c_during_the_build_stops_within_a_second_although_casadi_is_busy(g
 def test_ctrl_c_during_inverse_dynamics_exits_130_in_one_line(shared_data, good_result, tmp_path) -> None:
     target, before = copy_of(good_result, tmp_path)
     run = Running(*inverse_arguments(shared_data, target))
-    time.sleep(4.0)   # past start-up, into reading, inverse kinematics or the figures
+    time.sleep(2.0)   # past start-up, into reading, inverse kinematics or the figures (the whole run takes 4 s)
     code, after, first, _ = run.interrupt()
     assert_interrupted_cleanly(code, after, first, "inverse", target, before)
 

@@ -16,7 +16,7 @@ from gaitjump.problems.inverse.classical_inverse_dynamics import (
     inverse_dynamics,
     stance_force_from_kinematics,
 )
-from gaitjump.problems.gait.gait_cycle_figures import reference_path, write_gait_cycle_figures
+from gaitjump.problems.gait.gait_cycle_figures import gait_cycle_figure_jobs, reference_path
 from gaitjump.problems.command_line.gait_trial import (
     add_trial_arguments,
     choose_stride,
@@ -114,9 +114,9 @@ def run(args: argparse.Namespace) -> int:
         stride = choose_stride(trial)
     except ValueError:
         stride = None
-    if stride is not None:
-        write_gait_cycle_figures(out, trajectories, stride, strikes_in(trial, stride), reference)
-    write_study_outputs(out, trajectories, summary, animate=args.animate)
+    cycle_figures = [] if stride is None else gait_cycle_figure_jobs(out, trajectories, stride,
+                                                                      strikes_in(trial, stride), reference)
+    write_study_outputs(out, trajectories, summary, animate=args.animate, more_figures=cycle_figures)
     for side, check in checks.items():
         print(f"single support {side}: GRF from kinematics vs measured vertical, relative error "
               f"{check.vertical_relative_error_pct:.1f} % (seed 7DOF: {SEED_RELATIVE_ERROR_PCT} %), "

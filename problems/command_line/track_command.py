@@ -8,7 +8,7 @@ import argparse
 from pathlib import Path
 
 from gaitjump.models.sagittal_body import sagittal_body
-from gaitjump.problems.gait.gait_cycle_figures import reference_path, write_gait_cycle_figures
+from gaitjump.problems.gait.gait_cycle_figures import gait_cycle_figure_jobs, reference_path
 from gaitjump.problems.command_line.gait_trial import (
     add_trial_arguments,
     body_trajectories,
@@ -133,8 +133,8 @@ def run(args: argparse.Namespace) -> int:
     trajectories = body_trajectories(body, result.time, result.q, result.moments, result.grf, trial.mass_kg,
                                      events_in(trial, window), pelvis_from=trial)
     write_csv(out / "moments_vs_classical.csv", side_by_side(result, comparison["classical_moments"], trial.mass_kg))
-    write_gait_cycle_figures(out, trajectories, window, strikes_in(trial, window), reference)
-    write_study_outputs(out, trajectories, summary, animate=args.animate)
+    write_study_outputs(out, trajectories, summary, animate=args.animate, more_figures=gait_cycle_figure_jobs(
+        out, trajectories, window, strikes_in(trial, window), reference))
     angles = summary["tracking_rms"]["joint_angles_max"]["rms"]
     print(f"gaitjump track: {solution.status} in {solution.iterations} iterations, {solution.wall_time:.2f} s; "
           f"window {window[0]:.3f}-{window[1]:.3f} s; worst joint angle RMS {angles:.2f} deg; results in {args.results.target}")

@@ -8,7 +8,7 @@ from typing import Any
 
 from gaitjump import ocp
 from gaitjump.models.anthropometry import SEXES
-from gaitjump.problems.gait.gait_cycle_figures import read_winter_reference, reference_path, write_gait_cycle_figures
+from gaitjump.problems.gait.gait_cycle_figures import gait_cycle_figure_jobs, read_winter_reference, reference_path
 from gaitjump.problems.walk.predictive_walking import PredictiveWalk, WalkOptions, predictive_walking
 from gaitjump.problems.shared.study_outputs import write_json, write_study_outputs
 from gaitjump.problems.walk.walk_continuation import reference_from_winter, track_to_predict
@@ -100,10 +100,11 @@ def run(args: argparse.Namespace) -> int:
     reference = read_winter_reference(reference_file) if reference_file is not None else None
     validation = winter_validation(trajectories, reference, options.speed)
     summary = walk_summary(walk, solution, attempts, build_s, validation, newton_residual(walk, solution))
-    write_study_outputs(args.out, trajectories, summary, animate=not args.no_animation)
     left = trajectories.events.get("left strike")
-    write_gait_cycle_figures(args.out, trajectories, (float(trajectories.time[0]), float(trajectories.time[-1])),
-                             {"r": 0.0, "l": left}, reference_file)
+    cycle_figures = gait_cycle_figure_jobs(args.out, trajectories,
+                                           (float(trajectories.time[0]), float(trajectories.time[-1])),
+                                           {"r": 0.0, "l": left}, reference_file)
+    write_study_outputs(args.out, trajectories, summary, animate=not args.no_animation, more_figures=cycle_figures)
     summary["wall_time_s"] = time.perf_counter() - started
     write_json(args.out / "summary.json", summary)
     peaks = validation["vertical_grf_bw"]

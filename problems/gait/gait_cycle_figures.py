@@ -11,7 +11,9 @@ powers: his reference power is derived as moment x angular velocity over his 1.1
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from importlib import resources
 from pathlib import Path
 
@@ -110,6 +112,12 @@ def write_gait_cycle_figures(out_dir: Path, result: StudyTrajectories, stride: t
                              strikes: dict[str, float | None], reference_path: Path | None) -> list[Path]:
     """angles_cycle.png, moments_cycle.png, powers_cycle.png and grf_cycle.png over the stride (s, s); `strikes`
     gives each foot's strike within it (Winter's curve starts there; half a cycle on when unknown)."""
+    return [job() for job in gait_cycle_figure_jobs(out_dir, result, stride, strikes, reference_path)]
+
+
+def gait_cycle_figure_jobs(out_dir: Path, result: StudyTrajectories, stride: tuple[float, float],
+                           strikes: dict[str, float | None], reference_path: Path | None) -> list[Callable[[], Path]]:
+    """`write_gait_cycle_figures`' four figures as calls that each draw and write one (`parallel_figures`)."""
     reference = read_winter_reference(reference_path) if reference_path is not None else None
     shifts = {side: 50.0 if strikes.get(side) is None else 100.0 * (strikes[side] - stride[0]) / (stride[1] - stride[0])
               for side in SIDES}
@@ -130,16 +138,15 @@ def write_gait_cycle_figures(out_dir: Path, result: StudyTrajectories, stride: t
 
     out_dir = Path(out_dir)
     angle_labels = {**ANGLE_LABELS, "hip": f"hip flexion [deg]\n(thigh vs {hip})"}
-    written = [
-        _figure(result, stride, angle_series, curves(reference.angles) if reference else None, shifts, angle_labels,
-                out_dir / "angles_cycle.png"),
-        _figure(result, stride, moment_series, curves(reference.moments) if reference else None, shifts,
+    return [
+        partial(_figure, result, stride, angle_series, curves(reference.angles) if reference else None, shifts,
+                angle_labels, out_dir / "angles_cycle.png"),
+        partial(_figure, result, stride, moment_series, curves(reference.moments) if reference else None, shifts,
                 MOMENT_LABELS, out_dir / "moments_cycle.png"),
-        _figure(result, stride, power_series, curves(reference.powers()) if reference else None, shifts,
+        partial(_figure, result, stride, power_series, curves(reference.powers()) if reference else None, shifts,
                 POWER_LABELS, out_dir / "powers_cycle.png"),
-        _figure(result, stride, grf_series,
+        partial(_figure, result, stride, grf_series,
                 None if reference is None else {"fy": (reference.percent, reference.grf["fy"] / weight),
                                                 "fx": (reference.percent, reference.grf["fx"] / weight)},
                 shifts, GRF_LABELS, out_dir / "grf_cycle.png"),
     ]
-    return written

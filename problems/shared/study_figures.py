@@ -8,7 +8,8 @@ matplotlib is imported when the first figure is drawn (`pyplot`): it takes most 
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -55,10 +56,30 @@ def save_figure(figure: Figure, path: Path) -> Path:
     return written
 
 
+PANEL_MARGINS_IN = {"left": 1.0, "right": 0.15, "bottom": 0.5, "top": 0.15, "gap": 0.12}
+"""Margins of a column of panels [in]: room for a two-line y label at 9 pt and four-digit tick labels on the left,
+the x label and its ticks below. Fixed margins instead of matplotlib's constrained layout, which measured every
+text twice: the walk's nine figures took 4.7 s with it and 3.1 s without (docs/engine.md)."""
+EVENT_LABEL_IN_PER_CHARACTER = 0.06
+"""Height of one character of a 7 pt event name set vertically above the top panel [in]."""
+
+
 def panels(rows: int, height: float = 2.3) -> tuple[Figure, list[Axes]]:
-    """A column of panels sharing the time axis, laid out so that labels are never clipped."""
-    figure, axes = pyplot().subplots(rows, 1, figsize=(7.5, height * rows + 0.6), sharex=True, layout="constrained")
+    """A column of panels sharing the time axis, with margins that hold their labels (PANEL_MARGINS_IN)."""
+    size = (7.5, height * rows + 0.6)
+    figure, axes = pyplot().subplots(rows, 1, figsize=size, sharex=True)
+    _set_margins(figure, PANEL_MARGINS_IN["top"])
     return figure, list(np.atleast_1d(axes))
+
+
+def _set_margins(figure: Figure, top_in: float) -> None:
+    width, height = figure.get_size_inches()
+    margins = PANEL_MARGINS_IN
+    rows = len(figure.axes)
+    panel_height = (height - top_in - margins["bottom"] - margins["gap"] * (rows - 1)) / max(rows, 1)
+    figure.subplots_adjust(left=margins["left"] / width, right=1.0 - margins["right"] / width,
+                           bottom=margins["bottom"] / height, top=1.0 - top_in / height,
+                           hspace=margins["gap"] / panel_height)
 
 
 def mark_events(axes: list[Axes], events: Mapping[str, float]) -> None:
@@ -70,6 +91,8 @@ def mark_events(axes: list[Axes], events: Mapping[str, float]) -> None:
             axis.axvline(instant, color="0.6", lw=0.8, ls=":")
     top = axes[0].secondary_xaxis("top")
     top.set_xticks(list(events.values()), labels=list(events), rotation=90, fontsize=7, color="0.35")
+    longest = max(len(name) for name in events)
+    _set_margins(axes[0].figure, PANEL_MARGINS_IN["top"] + 0.1 + EVENT_LABEL_IN_PER_CHARACTER * longest)
 
 
 def plot_per_side(time: np.ndarray, series: Mapping[str, Mapping[str, np.ndarray]], labels: Mapping[str, str],
@@ -90,6 +113,11 @@ def plot_per_side(time: np.ndarray, series: Mapping[str, Mapping[str, np.ndarray
 def plot_joint_figures(result: StudyTrajectories, out_dir: Path) -> list[Path]:
     """joint_angles.png (the hip against the pelvis where one was measured, else against the HAT), moments.png
     with the support moment, powers.png."""
+    return [job() for job in joint_figure_jobs(result, out_dir)]
+
+
+def joint_figure_jobs(result: StudyTrajectories, out_dir: Path) -> list[Callable[[], Path]]:
+    """`plot_joint_figures`' three figures as calls that each draw and write one (`parallel_figures`)."""
     hip_reference = "pelvis" if "hip_flexion_pelvis_r" in result.pelvis_angles else "HAT"
     angles = {joint: {side: np.degrees(result.pelvis_angles[f"hip_flexion_pelvis_{side}"] if joint == "hip" and
                                        hip_reference == "pelvis" else result.joint_angles[f"{name}_{side}"])
@@ -102,10 +130,11 @@ def plot_joint_figures(result: StudyTrajectories, out_dir: Path) -> list[Path]:
     power_series = {joint: {side: powers[f"{joint}_{side}"] / result.body_mass for side in SIDES} for joint in JOINT_NAMES}
     out_dir = Path(out_dir)
     return [
-        plot_per_side(result.time, angles, angle_labels, result.events, out_dir / "joint_angles.png"),
-        plot_per_side(result.time, per_kg, {**MOMENT_LABELS, "support": "support moment [N·m/kg]\n(hip + knee + ankle)"},
-                      result.events, out_dir / "moments.png"),
-        plot_per_side(result.time, power_series, POWER_LABELS, result.events, out_dir / "powers.png"),
+        partial(plot_per_side, result.time, angles, angle_labels, result.events, out_dir / "joint_angles.png"),
+        partial(plot_per_side, result.time, per_kg,
+                {**MOMENT_LABELS, "support": "support moment [N·m/kg]\n(hip + knee + ankle)"}, result.events,
+                out_dir / "moments.png"),
+        partial(plot_per_side, result.time, power_series, POWER_LABELS, result.events, out_dir / "powers.png"),
     ]
 
 

@@ -9,8 +9,9 @@ support moment is hip + knee + ankle, and joint power is moment times the angula
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,7 @@ import numpy as np
 
 from gaitjump import files
 from gaitjump.files import write_json as write_json  # re-exported: the studies' summary.json writer
+from gaitjump.problems.shared.parallel_figures import FigureJob, draw_figures
 
 SIDES = ("r", "l")
 JOINT_ANGLE_NAMES = ("hip_flexion", "knee_flexion", "ankle_dorsiflexion")
@@ -176,9 +178,11 @@ gait-cycle figures and the EMG tables and figures (patterns). A re-run replaces 
 
 
 def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mapping[str, Any],
-                        animate: bool = True) -> list[Path]:
-    """Write the four CSV tables, their .sto twins, the figures, the animation and, last, summary.json into
-    out_dir; a previous summary.json is removed first, so a crash part-way leaves no summary claiming success."""
+                        animate: bool = True, more_figures: Sequence[FigureJob] = ()) -> list[Path]:
+    """Write the four CSV tables, their .sto twins, the figures (and `more_figures`, the study's own: calls that
+    draw and write figures, returning their paths), the animation and, last, summary.json into out_dir; a previous
+    summary.json is removed first, so a crash part-way leaves no summary claiming success. The figures are drawn on
+    two cores (`parallel_figures`)."""
     from gaitjump.problems.shared import study_figures  # they import this module
     from gaitjump.problems.shared.stick_animation import write_stick_gif
 
@@ -191,9 +195,11 @@ def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mappi
     for name, table in tables.items():
         written.append(write_csv(out_dir / f"{name}.csv", table))
         written.append(write_sto(out_dir / f"{name}.sto", sto_tables[name], name, in_degrees=name == "kinematics"))
-    written.append(study_figures.plot_grf(result, out_dir / "grf.png"))
-    written.append(study_figures.plot_com_path(result, out_dir / "com_path.png"))
-    written += study_figures.plot_joint_figures(result, out_dir)
+    study_figures.pyplot()  # imported before a child is forked
+    written += draw_figures([*study_figures.joint_figure_jobs(result, out_dir),
+                             partial(study_figures.plot_grf, result, out_dir / "grf.png"),
+                             partial(study_figures.plot_com_path, result, out_dir / "com_path.png"),
+                             *more_figures])
     if animate and result.stick_points:
         written.append(write_stick_gif(result, out_dir / "animation.gif"))
     written.append(write_json(out_dir / "summary.json", summary))
