@@ -36,10 +36,9 @@ STAGES = {
     "build_gait_tracking": "tracking OCP: declare",
     "read_result": "tracking: read result",
     "classical_comparison": "classical inverse dynamics",
-    "write_gait_cycle_figures": "figures: gait cycle",
-    "write_study_outputs": "study files + figures",
+    "write_study_outputs": "study files + figures (gait cycle too)",
 }
-FIGURE_STAGES = ("write_gait_cycle_figures", "write_study_outputs")
+FIGURE_STAGES = ("write_study_outputs",)
 
 
 def command_arguments(data: Path, out: Path) -> list[str]:
