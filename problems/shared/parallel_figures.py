@@ -5,7 +5,8 @@ core (the GIL), while the solve that came before them leaves the second core idl
 with everything already imported and the trajectories in memory, so nothing is pickled but the names of the files
 it wrote; the two share a counter of the next figure, so a slow figure holds up only its own process. Where `fork`
 is not available (Windows, macOS's default) or there is one CPU, the figures are drawn here, one after another.
-The walk's nine figures and GIF took 2.1-2.4 s one after another and 1.5-1.8 s so (docs/engine.md).
+The walk's study files, nine figures and GIF took 1.96-2.18 s one after another and 1.45-1.56 s so (three runs
+each, after the first; docs/engine.md).
 
 The child ignores Ctrl-C and leaves the command's interrupt wake-up descriptor alone (the parent handles the
 interrupt and ends the child), and it leaves by `os._exit`, so no exit handler of the parent runs twice.

@@ -58,8 +58,9 @@ def save_figure(figure: Figure, path: Path) -> Path:
 
 PANEL_MARGINS_IN = {"left": 1.0, "right": 0.15, "bottom": 0.5, "top": 0.15, "gap": 0.12}
 """Margins of a column of panels [in]: room for a two-line y label at 9 pt and four-digit tick labels on the left,
-the x label and its ticks below. Fixed margins instead of matplotlib's constrained layout, which measured every
-text twice: the walk's nine figures took 4.7 s with it and 3.1 s without (docs/engine.md)."""
+the x label and its ticks below. Fixed margins instead of matplotlib's constrained layout, which measures every
+text before drawing it: the walk's study files and nine figures took 4.75 s with it and 4.18 s without (both under
+cProfile, one run each)."""
 EVENT_LABEL_IN_PER_CHARACTER = 0.06
 """Height of one character of a 7 pt event name set vertically above the top panel [in]."""
 
