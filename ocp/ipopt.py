@@ -34,10 +34,10 @@ from .transcription import Transcription
 MUMPS_MEM_PERCENT = 10
 """Extra working space MUMPS allocates over its estimate [%] (IPOPT's `mumps_mem_percent`, default 1000). IPOPT's
 eleven-fold work array is allocated at every factorisation (several per iteration when the Hessian is regularised)
-and, when glibc maps it afresh, faulted in again page by page: the default 16-interval jump took 1.5 million page
-faults and 4 s of system time. At 10 % it took 124,000, 0.4 s, and 12 % less wall time, with the same iterations
-and objective (docs/engine.md). Too small a space costs nothing but a retry: IPOPT doubles it when MUMPS reports
-INFO(1) = -8 or -9, and keeps the larger value."""
+and, when glibc maps it afresh, faulted in again page by page: the 8-interval jump took 536,000 minor page faults
+and 1.5 s of system time in some runs; at 10 % it takes 73,000, and the 16-interval jump 13-15 % less wall time,
+with the same iterations and objective (docs/engine.md). IPOPT doubles the space when MUMPS reports
+INFO(1) = -8 or -9 and keeps the larger value."""
 
 
 MUMPS_ORDERING = 5

@@ -184,9 +184,12 @@ def test_a_warm_start_keeps_its_barrier_against_the_study_mu_init() -> None:
 
 def test_mumps_small_working_space_changes_no_iterate() -> None:
     """The engine's MUMPS working space (10 % over the estimate instead of IPOPT's 1000 %, ocp.ipopt) changes only
-    memory: the swing-up, whose Hessian needs regularising, takes the same iterations to the same optimum, and even
-    no extra space at all (IPOPT retries with more) gives the same iterates."""
-    assert ocp.SolverOptions().ipopt_options(Path("log"), warm=False)["mumps_mem_percent"] == 10
+    memory: the swing-up, whose Hessian needs regularising, takes the same iterations to the same optimum at 10,
+    1000 and 0 %. The engine also asks for METIS, and a study's own options win over both."""
+    defaults = ocp.SolverOptions().ipopt_options(Path("log"), warm=False)
+    assert defaults["mumps_mem_percent"] == 10 and defaults["mumps_pivot_order"] == 5
+    own = ocp.SolverOptions(ipopt={"mumps_pivot_order": 0, "mumps_mem_percent": 500}).ipopt_options(Path("log"), False)
+    assert own["mumps_pivot_order"] == 0 and own["mumps_mem_percent"] == 500
     default = quiet(toys.pendulum_swing_up(links=2, intervals=20)).solve()
     assert default.success
     for percent in (1000, 0):

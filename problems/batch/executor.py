@@ -29,9 +29,9 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from gaitjump.problems.batch.blas_threads import SINGLE_THREAD_ENV, use_one_blas_thread
+
 Task = TypeVar("Task")
-SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-"""Set in every worker process before its first solve (CasADi loads its OpenBLAS with the IPOPT plugin)."""
 _ONE_TASK = threading.RLock()  # re-entrant: a task may run a sweep that uses the serial executor itself
 
 
@@ -60,15 +60,6 @@ class SerialExecutor(cf.Executor):
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         self._shut = True
-
-
-def use_one_blas_thread() -> None:
-    """One BLAS thread for the solves of this process, unless the environment already says how many
-    (`SINGLE_THREAD_ENV`); it takes effect when CasADi's IPOPT plugin loads OpenBLAS, at the first solver built.
-    The `gaitjump` command does this too: the default 16-interval jump took 49.6 s of CPU with the default threads
-    and 29.4 s with one, the same wall time on an idle machine, the same distance to 1e-9 m (docs/engine.md)."""
-    for name, value in SINGLE_THREAD_ENV.items():
-        os.environ.setdefault(name, value)
 
 
 def _start_worker(preload: Sequence[str] = ()) -> None:

@@ -160,8 +160,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def console() -> None:
     """The `gaitjump` script: `main`, and after an interrupt an immediate exit (freeing a large NLP's CasADi graphs
     at interpreter shutdown takes most of a second, and every file is closed by then). Its solves run on one BLAS
-    thread, as the batch workers' do (`executor.use_one_blas_thread`)."""
-    from gaitjump.problems.batch.executor import use_one_blas_thread
+    thread, as the batch workers' do (`blas_threads.use_one_blas_thread`)."""
+    from gaitjump.problems.batch.blas_threads import use_one_blas_thread
     use_one_blas_thread()
     code = main()
     if code == INTERRUPT_EXIT_CODE:

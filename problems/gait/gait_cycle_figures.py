@@ -108,16 +108,11 @@ def _shifted_reference(values: tuple[np.ndarray, np.ndarray], shift_percent: flo
     return shifted[order], curve[:-1][order]
 
 
-def write_gait_cycle_figures(out_dir: Path, result: StudyTrajectories, stride: tuple[float, float],
-                             strikes: dict[str, float | None], reference_path: Path | None) -> list[Path]:
-    """angles_cycle.png, moments_cycle.png, powers_cycle.png and grf_cycle.png over the stride (s, s); `strikes`
-    gives each foot's strike within it (Winter's curve starts there; half a cycle on when unknown)."""
-    return [job() for job in gait_cycle_figure_jobs(out_dir, result, stride, strikes, reference_path)]
-
-
 def gait_cycle_figure_jobs(out_dir: Path, result: StudyTrajectories, stride: tuple[float, float],
                            strikes: dict[str, float | None], reference_path: Path | None) -> list[Callable[[], Path]]:
-    """`write_gait_cycle_figures`' four figures as calls that each draw and write one (`parallel_figures`)."""
+    """angles_cycle.png, moments_cycle.png, powers_cycle.png and grf_cycle.png over the stride (s, s), as calls that
+    each draw and write one (`parallel_figures`); `strikes` gives each foot's strike within it (Winter's curve
+    starts there; half a cycle on when unknown)."""
     reference = read_winter_reference(reference_path) if reference_path is not None else None
     shifts = {side: 50.0 if strikes.get(side) is None else 100.0 * (strikes[side] - stride[0]) / (stride[1] - stride[0])
               for side in SIDES}

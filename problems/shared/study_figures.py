@@ -1,6 +1,6 @@
 """Figures of a study a biomechanist can read: each y axis names its quantity and sign convention, right and left
 differ in colour and line (a coincident pair shows as a dashed red line on a solid blue one), events are marked on
-every panel and named above the top one, and the layout makes room for every label whatever the numbers (the
+every panel and named above the top one, and fixed margins hold the labels the studies write (PANEL_MARGINS_IN; the
 stick-figure GIF, in the same colours, is `stick_animation`'s).
 
 matplotlib is imported when the first figure is drawn (`pyplot`): it takes most of a second, which
@@ -57,26 +57,25 @@ def save_figure(figure: Figure, path: Path) -> Path:
 
 
 PANEL_MARGINS_IN = {"left": 1.0, "right": 0.15, "bottom": 0.5, "top": 0.15, "gap": 0.12}
-"""Margins of a column of panels [in]: room for a two-line y label at 9 pt and four-digit tick labels on the left,
-the x label and its ticks below. Fixed margins instead of matplotlib's constrained layout, which measures every
-text before drawing it: the walk's study files and nine figures took 4.75 s with it and 4.18 s without (both under
-cProfile, one run each)."""
+"""Margins of a column of panels [in]: room for a two-line y label at 9 pt and five-digit or negative tick labels
+on the left, the x label and its ticks below. Fixed margins instead of matplotlib's constrained layout, which
+measures every text before drawing it (docs/engine.md)."""
 EVENT_LABEL_IN_PER_CHARACTER = 0.06
-"""Height of one character of a 7 pt event name set vertically above the top panel [in]."""
+"""Height of one character of a 7 pt event name set vertically above the top panel [in]: enough for the studies'
+lower-case names with digits (`strike_l 1.234`, `take-off`); long capitals would need more."""
 
 
 def panels(rows: int, height: float = 2.3) -> tuple[Figure, list[Axes]]:
     """A column of panels sharing the time axis, with margins that hold their labels (PANEL_MARGINS_IN)."""
     size = (7.5, height * rows + 0.6)
     figure, axes = pyplot().subplots(rows, 1, figsize=size, sharex=True)
-    _set_margins(figure, PANEL_MARGINS_IN["top"])
+    _set_margins(figure, rows, PANEL_MARGINS_IN["top"])
     return figure, list(np.atleast_1d(axes))
 
 
-def _set_margins(figure: Figure, top_in: float) -> None:
+def _set_margins(figure: Figure, rows: int, top_in: float) -> None:
     width, height = figure.get_size_inches()
     margins = PANEL_MARGINS_IN
-    rows = len(figure.axes)
     panel_height = (height - top_in - margins["bottom"] - margins["gap"] * (rows - 1)) / max(rows, 1)
     figure.subplots_adjust(left=margins["left"] / width, right=1.0 - margins["right"] / width,
                            bottom=margins["bottom"] / height, top=1.0 - top_in / height,
@@ -93,7 +92,7 @@ def mark_events(axes: list[Axes], events: Mapping[str, float]) -> None:
     top = axes[0].secondary_xaxis("top")
     top.set_xticks(list(events.values()), labels=list(events), rotation=90, fontsize=7, color="0.35")
     longest = max(len(name) for name in events)
-    _set_margins(axes[0].figure, PANEL_MARGINS_IN["top"] + 0.1 + EVENT_LABEL_IN_PER_CHARACTER * longest)
+    _set_margins(axes[0].figure, len(axes), PANEL_MARGINS_IN["top"] + 0.1 + EVENT_LABEL_IN_PER_CHARACTER * longest)
 
 
 def plot_per_side(time: np.ndarray, series: Mapping[str, Mapping[str, np.ndarray]], labels: Mapping[str, str],
@@ -111,14 +110,9 @@ def plot_per_side(time: np.ndarray, series: Mapping[str, Mapping[str, np.ndarray
     return save_figure(figure, path)
 
 
-def plot_joint_figures(result: StudyTrajectories, out_dir: Path) -> list[Path]:
-    """joint_angles.png (the hip against the pelvis where one was measured, else against the HAT), moments.png
-    with the support moment, powers.png."""
-    return [job() for job in joint_figure_jobs(result, out_dir)]
-
-
 def joint_figure_jobs(result: StudyTrajectories, out_dir: Path) -> list[Callable[[], Path]]:
-    """`plot_joint_figures`' three figures as calls that each draw and write one (`parallel_figures`)."""
+    """joint_angles.png (the hip against the pelvis where one was measured, else against the HAT), moments.png
+    with the support moment and powers.png, as calls that each draw and write one (`parallel_figures`)."""
     hip_reference = "pelvis" if "hip_flexion_pelvis_r" in result.pelvis_angles else "HAT"
     angles = {joint: {side: np.degrees(result.pelvis_angles[f"hip_flexion_pelvis_{side}"] if joint == "hip" and
                                        hip_reference == "pelvis" else result.joint_angles[f"{name}_{side}"])
