@@ -139,6 +139,21 @@ def test_ctrl_c_during_inverse_dynamics_exits_130_in_one_line(shared_data, good_
     assert_interrupted_cleanly(code, after, first, "inverse", target, before)
 
 
+def test_ctrl_c_while_the_figures_are_drawn_ends_both_processes(shared_data, good_result, tmp_path) -> None:
+    """Interrupted once the first figure is staged: the figures are being drawn, in a forked child too where the
+    machine allows (parallel_figures); the command exits 130 in one line and leaves nothing behind."""
+    target, before = copy_of(good_result, tmp_path)
+    run = Running(*inverse_arguments(shared_data, target))
+    deadline = time.perf_counter() + 120
+    while not any(path.suffix == ".png" for staging in tmp_path.glob(".*") if staging.is_dir()
+                  for path in staging.rglob("*.png")):
+        assert run.process.poll() is None, "the command ended before its first figure was seen"
+        assert time.perf_counter() < deadline
+        time.sleep(0.01)
+    code, after, first, _ = run.interrupt()
+    assert_interrupted_cleanly(code, after, first, "inverse", target, before)
+
+
 def test_two_runs_into_one_folder_the_second_is_refused_and_the_first_is_whole(shared_data, tmp_path) -> None:
     target = tmp_path / "both"
     first = Running(*inverse_arguments(shared_data, target, "--mass", "72.6"))
