@@ -13,7 +13,8 @@ import pytest
 from gaitjump.problems.batch.batch_report import summary_numbers
 from gaitjump.problems.batch.batch_spec import read_spec
 from gaitjump.problems.command_line.cli import main
-from gaitjump.problems.batch.executor import SINGLE_THREAD_ENV, SerialExecutor, local_processes, run_tasks
+from gaitjump.problems.batch.blas_threads import SINGLE_THREAD_ENV
+from gaitjump.problems.batch.executor import SerialExecutor, local_processes, run_tasks
 
 
 @pytest.fixture(autouse=True)

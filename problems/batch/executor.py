@@ -11,7 +11,7 @@ CasADi solvers never cross processes: every worker builds its own (a later task 
 worker reuses it, `ocp.ipopt`), and `one_at_a_time` keeps a worker process to one task at a time even when a Dask
 worker runs several threads (MUMPS is not thread-safe and CasADi holds the GIL while it solves, so threads would
 gain nothing). Every worker, the serial executor's process included, gets one
-BLAS thread (`SINGLE_THREAD_ENV`) unless the environment says otherwise: with as many workers as cores a threaded
+BLAS thread (`blas_threads.SINGLE_THREAD_ENV`) unless the environment says otherwise: with as many workers as cores a threaded
 BLAS only competes with the other workers, and the thread count changes the rounding inside MUMPS, which on the
 jump changes IPOPT's path (a 70 kg, 1.70 m jump at --nodes 6: 165 iterations and 1.623 m with the default
 threads, 121 iterations and 1.629 m with one), so the same count everywhere is what makes results identical.
@@ -21,7 +21,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import importlib
 import multiprocessing
-import os
 import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
@@ -29,7 +28,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from gaitjump.problems.batch.blas_threads import SINGLE_THREAD_ENV, use_one_blas_thread
+from gaitjump.problems.batch.blas_threads import use_one_blas_thread
 
 Task = TypeVar("Task")
 _ONE_TASK = threading.RLock()  # re-entrant: a task may run a sweep that uses the serial executor itself

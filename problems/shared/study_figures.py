@@ -76,7 +76,7 @@ def panels(rows: int, height: float = 2.3) -> tuple[Figure, list[Axes]]:
 def _set_margins(figure: Figure, rows: int, top_in: float) -> None:
     width, height = figure.get_size_inches()
     margins = PANEL_MARGINS_IN
-    panel_height = (height - top_in - margins["bottom"] - margins["gap"] * (rows - 1)) / max(rows, 1)
+    panel_height = (height - top_in - margins["bottom"] - margins["gap"] * (rows - 1)) / rows
     figure.subplots_adjust(left=margins["left"] / width, right=1.0 - margins["right"] / width,
                            bottom=margins["bottom"] / height, top=1.0 - top_in / height,
                            hspace=margins["gap"] / panel_height)

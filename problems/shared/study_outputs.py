@@ -181,8 +181,8 @@ def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mappi
                         animate: bool = True, more_figures: Sequence[FigureJob] = ()) -> list[Path]:
     """Write the four CSV tables, their .sto twins, the figures (and `more_figures`, the study's own: calls that
     draw and write figures, returning their paths), the animation and, last, summary.json into out_dir; a previous
-    summary.json is removed first, so a crash part-way leaves no summary claiming success. The figures are drawn on
-    two cores (`parallel_figures`)."""
+    summary.json is removed first, so a crash part-way leaves no summary claiming success. The figures and the
+    animation are drawn on two cores (`parallel_figures`)."""
     from gaitjump.problems.shared import study_figures  # they import this module
     from gaitjump.problems.shared.stick_animation import write_stick_gif
 
@@ -195,12 +195,11 @@ def write_study_outputs(out_dir: Path, result: StudyTrajectories, summary: Mappi
     for name, table in tables.items():
         written.append(write_csv(out_dir / f"{name}.csv", table))
         written.append(write_sto(out_dir / f"{name}.sto", sto_tables[name], name, in_degrees=name == "kinematics"))
+    animation = [partial(write_stick_gif, result, out_dir / "animation.gif")] if animate and result.stick_points else []
     study_figures.pyplot()  # imported before a child is forked
     written += draw_figures([*study_figures.joint_figure_jobs(result, out_dir),
                              partial(study_figures.plot_grf, result, out_dir / "grf.png"),
                              partial(study_figures.plot_com_path, result, out_dir / "com_path.png"),
-                             *more_figures])
-    if animate and result.stick_points:
-        written.append(write_stick_gif(result, out_dir / "animation.gif"))
+                             *more_figures, *animation])
     written.append(write_json(out_dir / "summary.json", summary))
     return written
